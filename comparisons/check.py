@@ -1,23 +1,20 @@
-"""Regression check of the comparison metrics against a committed baseline (issue 5.5).
+"""Regression check of the comparison metrics against a committed baseline.
 
 The baseline (``tests/data/baseline_metrics.json``) holds every metric of a
 small regression set of scenes (:data:`REGRESSION_SET`) with a tolerance per
-metric:
-
-* **discrete** numbers are deterministic: ``tol = max(RTOL_DISCRETE |value|,
-  ATOL_DISCRETE)`` (round-off level; an equilibrium residual, which at
-  equilibrium *is* round-off, has the larger floor :data:`ATOL_RESIDUAL`);
-* **FE** numbers depend on the mesh and solver: ``tol = max(FE_FRACTION
-  * unit, 3 * error estimate)`` where ``unit`` is what the metric measures
-  ``U`` in (1 for rms/max/Hausdorff, which are already divided by ``U``;
-  ``U / a`` for convexity defects in units of ``a``; ``U (nx + ny) / a`` for
-  areas in units of ``a^2``). ``FE_FRACTION = 1e-3`` is far below the
-  physical meaning of the numbers (the FNI vs SNI convexity contrast is of
-  order 0.1 a) yet well above the discretisation error.
+metric, set from how much that metric *moves* when the computation is
+repeated the way another machine would repeat it (another BLAS kernel, one
+thread instead of two, other chunk sizes, ulp-level rounding of the inputs):
+``tol = max(SAFETY x spread, floor)``, see :mod:`comparisons.noise`. The
+tolerance is about reproducibility, not accuracy: an FE number with a
+discretisation error of 1e-4 U still reproduces to about 1e-11 U, so a change
+of 1e-6 U in it is a real change of the code.
 
 :func:`run_check` recomputes every case of the baseline and returns a
 :class:`CheckReport` (a table of metric, baseline, now, |diff|, tol, status);
-:func:`update_baseline` rewrites the file from the current code.
+:func:`update_baseline` rewrites the file from the current code, measuring the
+spreads anew with ``measure=True`` (``centroid-fe check --update --measure``)
+and otherwise keeping the spreads stored for each metric.
 """
 
 from __future__ import annotations
@@ -37,10 +34,6 @@ from .mapping import ComparisonError
 
 __all__ = [
     "REGRESSION_SET",
-    "RTOL_DISCRETE",
-    "ATOL_DISCRETE",
-    "ATOL_RESIDUAL",
-    "FE_FRACTION",
     "Case",
     "CheckRow",
     "CheckReport",
@@ -51,12 +44,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-RTOL_DISCRETE = 1e-9
-ATOL_DISCRETE = 1e-12
-ATOL_RESIDUAL = 1e-10
-FE_FRACTION = 1e-3
-FE_ERROR_FACTOR = 3.0
 
 
 @dataclass(frozen=True)
@@ -127,11 +114,11 @@ def default_baseline_path() -> Path:
 
 
 # ------------------------------------------------------------------ metrics
-def _load_case_scene(case: Case):
+def _load_case_scene(case: Case, transform=None):
     from .scenes import load_scene, parse_scene
 
     scene = load_scene(case.scene)
-    if not case.overrides:
+    if not case.overrides and transform is None:
         return scene
     doc = json.loads(json.dumps(scene.raw))  # deep copy of plain TOML data
     for table, values in case.overrides.items():
@@ -139,6 +126,8 @@ def _load_case_scene(case: Case):
             doc.setdefault(table, {}).update(values)
         else:
             doc[table] = values
+    if transform is not None:
+        doc = transform(doc)
     return parse_scene(doc, source=scene.source)
 
 
@@ -151,19 +140,26 @@ def _units(name: str, U: float, a: float, half_perimeter: float) -> float:
     return 1.0
 
 
-def case_metrics(case: Case, *, cache: Any = True) -> dict[str, dict]:
-    """Compute every metric of a case with its tolerance.
+def case_metrics(case: Case, *, cache: Any = True, transform=None) -> dict[str, dict]:
+    """Compute every metric of a case.
+
+    Parameters
+    ----------
+    transform : callable, optional
+        Applied to the scene's TOML document before parsing (the ulp
+        perturbations of :mod:`comparisons.noise`).
 
     Returns
     -------
     dict
-        ``{metric: {"value", "tol", "kind", ["fe_error"]}}``, metric names as
+        ``{metric: {"value", "kind", "unit", ["fe_error"]}}``, metric names as
         :meth:`comparisons.compare.Comparison.flat_metrics` (``"cauchy.rms"``,
-        ``"discrete.convexity_defect_near.11,11"``, ...).
+        ``"discrete.convexity_defect_near.11,11"``, ...); ``unit`` is what the
+        metric measures ``U`` in (1 for the discrete numbers).
     """
     from .compare import compare_scene, discrete_metrics, flatten
 
-    scene = _load_case_scene(case)
+    scene = _load_case_scene(case, transform)
     out: dict[str, dict] = {}
     if scene.continuum is None:
         values = flatten(discrete_metrics(scene))
@@ -178,15 +174,27 @@ def case_metrics(case: Case, *, cache: Any = True) -> dict[str, dict]:
         half = a * (lat.shape[0] + lat.shape[1])
     for name, v in values.items():
         if name in errors:
-            err = float(errors[name])
-            tol = max(FE_FRACTION * _units(name, U, a, half), FE_ERROR_FACTOR * err)
-            out[name] = {"value": v, "tol": tol, "kind": "fe", "fe_error": err}
+            unit = _units(name, U, a, half)
+            out[name] = {"value": v, "kind": "fe", "unit": unit, "fe_error": float(errors[name])}
         else:
-            leaf = name.rsplit(".", 1)[-1]
-            tol = (
-                ATOL_RESIDUAL if leaf == "residual" else max(RTOL_DISCRETE * abs(v), ATOL_DISCRETE)
-            )
-            out[name] = {"value": v, "tol": tol, "kind": "discrete"}
+            out[name] = {"value": v, "kind": "discrete", "unit": 1.0}
+    return out
+
+
+def with_tolerances(metrics: dict[str, dict], spreads: dict[str, dict]) -> dict[str, dict]:
+    """Each metric with its measured ``spread`` (``None``: not measured) and its ``tol``."""
+    from .noise import tolerance
+
+    out = {}
+    for name, m in metrics.items():
+        s = spreads.get(name, {})
+        spread = s.get("spread")
+        entry = dict(m)
+        entry["spread"] = spread
+        if s.get("worst"):
+            entry["worst"] = s["worst"]
+        entry["tol"] = tolerance(name, m["kind"], m["value"], spread or 0.0, m["unit"])
+        out[name] = entry
     return out
 
 
@@ -288,7 +296,7 @@ def _compare_case(name: str, base: dict, now: dict) -> list[CheckRow]:
     for metric in sorted(set(base) | set(now)):
         b, n = base.get(metric), now.get(metric)
         if b is None:
-            rows.append(CheckRow(name, metric, None, n["value"], None, n["tol"], "new"))
+            rows.append(CheckRow(name, metric, None, n["value"], None, n.get("tol"), "new"))
             continue
         if n is None:
             rows.append(CheckRow(name, metric, b["value"], None, None, b["tol"], "missing"))
@@ -374,13 +382,20 @@ def update_baseline(
     *,
     cases: tuple[Case, ...] = REGRESSION_SET,
     cache: Any = True,
+    measure: bool = False,
+    workers: int = 2,
 ) -> Path:
     """Recompute the regression set and rewrite the baseline file atomically.
 
     With ``subset``, only those cases are recomputed; the others keep their
     stored entries (or stay absent). Cases no longer in ``cases`` are dropped.
+    With ``measure``, every recomputed case is also run under each
+    perturbation of :data:`comparisons.noise.PERTURBATIONS` and the spreads are
+    stored anew; otherwise each metric keeps the spread stored for it (a new
+    metric gets none, and the floor of its kind, until the next measurement).
     """
     from .io import bytes_writer, json_bytes, write_outputs
+    from .noise import FLOORS, PERTURBATIONS, SAFETY, measure_case
 
     path = Path(baseline_path) if baseline_path is not None else default_baseline_path()
     old: dict[str, dict] = {}
@@ -396,20 +411,34 @@ def update_baseline(
                 entries.append({"case": case.as_json(), "metrics": old[case.name]["metrics"]})
             continue
         log.info("computing regression case %s", case.name)
-        entries.append({"case": case.as_json(), "metrics": case_metrics(case, cache=cache)})
+        metrics = case_metrics(case, cache=cache)
+        if measure:
+            log.info("measuring the spread of case %s", case.name)
+            ref = {k: m["value"] for k, m in metrics.items()}
+            spreads = measure_case(case.as_json(), ref, workers=workers)
+        else:
+            stored = old.get(case.name, {}).get("metrics", {})
+            spreads = {
+                k: {"spread": v.get("spread"), "worst": v.get("worst")} for k, v in stored.items()
+            }
+        entries.append({"case": case.as_json(), "metrics": with_tolerances(metrics, spreads)})
     doc = {
         "about": (
-            "Regression baseline of the comparison metrics (issue 5 item 5). Generated by "
-            "`centroid-fe check --update` (comparisons/check.py: update_baseline), which runs "
-            "every case of comparisons.check.REGRESSION_SET: the discrete scene (direct "
-            "equilibrium where possible) and its FE comparisons (comparisons.compare) "
-            "with the scene's tolerance. Tolerances: discrete metrics max(1e-9 |value|, "
-            "1e-12) (equilibrium residual: floor 1e-10); FE metrics max(1e-3 of U in the "
-            "metric's unit, 3 x the FE error estimate |metric(L) - metric(L+1)|). "
+            "Regression baseline of the comparison metrics. Generated by `centroid-fe check "
+            "--update` (comparisons/check.py: update_baseline), which runs every case of "
+            "comparisons.check.REGRESSION_SET: the discrete scene (direct equilibrium where "
+            "possible) and its FE comparisons with the scene's tolerance. `spread` is the "
+            "largest movement of the metric over the perturbations "
+            f"{', '.join(p.name for p in PERTURBATIONS)} (comparisons/noise.py; measured by "
+            "`centroid-fe check --update --measure`; `worst` names the perturbation that moved "
+            f"it most). tol = max({SAFETY:g} x spread, floor x max(|value|, unit)) with floors "
+            + ", ".join(f"{k} {v:g}" for k, v in FLOORS.items())
+            + " (residual: absolute); unit is what the metric measures U in. "
             "`centroid-fe check` recomputes and fails when a metric moves beyond its tol."
         ),
         "generated": {
             "command": "centroid-fe check --update"
+            + (" --measure" if measure else "")
             + (f" --subset {subset}" if subset not in (None, "all") else ""),
             "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
             "git": _git_revision(),

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import UserError
+
 __all__ = ["add_parser", "run"]
 
 
@@ -36,6 +38,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         default=None,
         help="only the cases of this subset (e.g. 'fast', what CI runs); default: all",
     )
+    p.add_argument(
+        "--measure",
+        action="store_true",
+        help=(
+            "with --update: also measure how far each metric moves under other BLAS kernels, "
+            "thread counts, chunk sizes and ulp-level input noise, and set the tolerances "
+            "from that (runs every case 9 more times)"
+        ),
+    )
     p.add_argument("--no-cache", action="store_true", help="re-solve every FE problem")
     p.add_argument(
         "--all-rows", action="store_true", help="print every metric, not only those that moved"
@@ -49,9 +60,11 @@ def run(args: argparse.Namespace) -> int:
 
     cache = FECache(enabled=not args.no_cache)
     if args.update:
-        path = update_baseline(args.baseline, args.subset, cache=cache)
+        path = update_baseline(args.baseline, args.subset, cache=cache, measure=args.measure)
         print(f"baseline written: {path}", file=sys.stdout)
         return 0
+    if args.measure:
+        raise UserError("--measure goes with --update")
     report = run_check(args.baseline, args.subset, cache=cache)
     print(report.table(only_moved=not args.all_rows), file=sys.stdout)
     if not report.ok:
