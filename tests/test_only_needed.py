@@ -90,8 +90,8 @@ def test_no_history_buffers_unless_recorded(kernel_calls):
 
 
 def test_direct_scene_never_steps(monkeypatch):
-    from comparisons.compare import run_discrete
-    from comparisons.runner import run_scene
+    from comparisons.engine._compare import run_discrete
+    from comparisons.engine._run import run_scene
     from comparisons.scenes import load_scene
 
     def no_stepping(*a, **k):

@@ -10,7 +10,7 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    from ..bench import SECTIONS
+    from ..studies import SECTIONS
 
     p = subparsers.add_parser(
         "bench",
@@ -38,9 +38,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..bench import run_bench, write_bench
     from ..io import check_output_dir
     from ..progress import progress
+    from ..studies import run_bench, write_bench
 
     config = "tiny" if args.tiny else "quick" if args.quick else "full"
     out = check_output_dir(args.out)

@@ -16,7 +16,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "check",
         help="regression check of the comparison metrics against the committed baseline",
         description=(
-            "Recompute every metric of the regression set (tests/data/baseline_metrics.json) "
+            "Recompute every metric of the regression set (shipped with the package) "
             "and print metric, baseline, now, |diff|, tol and status. Exit code 1 when any "
             "metric moved beyond its tolerance, vanished, or a case failed to run. --update "
             "rewrites the baseline from the current code instead."
@@ -27,7 +27,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="PATH",
         type=Path,
         default=None,
-        help="baseline JSON (default: tests/data/baseline_metrics.json of the source tree)",
+        help="baseline JSON (default: the one shipped with the package)",
     )
     p.add_argument(
         "--update", action="store_true", help="rewrite the baseline from the current code"
@@ -55,8 +55,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cache import FECache
-    from ..check import run_check, update_baseline
+    from ..engine import FECache
+    from ..studies import run_check, update_baseline
 
     cache = FECache(enabled=not args.no_cache)
     if args.update:

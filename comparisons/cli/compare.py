@@ -82,11 +82,11 @@ def figure_files(cmp) -> dict:
     """Figures of a comparison as ``{file name: writer}``, rendered now (one place to wire them).
 
     ``overlay.pdf``: the deformed lattice over each FE deformed mesh coloured by
-    ``|u|`` (paper Fig 8), from ``comparisons.plots.overlay_figure``. Empty when the
+    ``|u|`` (paper Fig 8), from ``comparisons.figures._plots.overlay_figure``. Empty when the
     plotting module or that function is absent.
     """
     try:
-        from .. import plots
+        from ..figures import _plots as plots
     except ImportError:  # pragma: no cover - plotting helper absent
         return {}
     overlay = getattr(plots, "overlay_figure", None)
@@ -130,8 +130,7 @@ def _summary(cmp) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cache import FECache
-    from ..compare import compare_scene, write_comparison
+    from ..engine import FECache, compare_scene, write_comparison
     from ..io import check_output_dir
     from ..scenes import load_scene
 
@@ -139,8 +138,7 @@ def run(args: argparse.Namespace) -> int:
     out = check_output_dir(
         args.out if args.out is not None else Path("reports/compare") / scene.name
     )
-    from ..compare import RADIUS
-    from ..mapping import ComparisonError
+    from ..engine import RADIUS, ComparisonError
 
     if args.boundary_refine < 1:
         raise ComparisonError(f"--boundary-refine must be >= 1 (got {args.boundary_refine})")

@@ -4,7 +4,7 @@ Runs the scene (recording the energy and the broken bonds), then writes
 
 * ``DIR/crack.json`` -- final broken count (defects / by the load), crack
   length and tip, split step, last break, the plateau after the leaders stop,
-  and the Griffith table (:mod:`comparisons.griffith`) against the same load
+  and the Griffith table (:mod:`comparisons.engine._griffith`) against the same load
   without fracture;
 * ``DIR/crack.npz`` -- the histories: ``steps``, ``broken_count``,
   ``load_broken_count``, ``length``, ``tip``, ``components``, ``energy``, and
@@ -61,7 +61,7 @@ def crack_report(
     """The JSON document of ``crack.json`` (plain numbers) and the history object."""
     from discrete.crack import CrackError, crack_history, leaders_stop, plateau
 
-    from ..griffith import GriffithError, griffith_for_model
+    from ..engine import GriffithError, griffith_for_model
 
     model = scene.model
     lat = model.lattice
@@ -180,8 +180,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _figures(scene: Any, result: Any, doc: dict) -> dict:
-    from .. import plots_fracture as F
-    from ..style import figure_style
+    from ..figures import _fracture as F
+    from ..figures import figure_style
 
     markers = {} if doc["leaders_stop"] is None else {"stop": doc["leaders_stop"]}
     if doc["plateau"]["t_open"] is not None:

@@ -165,8 +165,7 @@ def run(args: argparse.Namespace) -> int:
     doc = critical_document(search, study, fine)
     files = {"critical.json": bytes_writer(json_bytes(doc))}
     if args.figures and study is not None:
-        from ..plots_fracture import plateau_figure
-        from ..style import figure_style
+        from ..figures import figure_style, plateau_figure
 
         with figure_style():
             buf = io.BytesIO()

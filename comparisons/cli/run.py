@@ -52,10 +52,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..engine import run_scene, with_steps, write_run
     from ..errors import RunFailed
     from ..io import check_output_dir
     from ..progress import progress
-    from ..runner import run_scene, with_steps, write_run
     from ..scenes import load_scene
 
     scene = load_scene(args.scene)

@@ -21,7 +21,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..catalogue import scene_path, shipped_scenes
+    from ..scenes._catalogue import scene_path, shipped_scenes
 
     rows = shipped_scenes()
     width = max((len(n) for n, _ in rows), default=0)

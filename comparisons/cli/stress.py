@@ -10,7 +10,7 @@ __all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    from ..stress import CASES
+    from ..studies import CASES
 
     p = subparsers.add_parser(
         "stress",
@@ -33,10 +33,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..bench import clean_json
     from ..io import bytes_writer, check_output_dir, json_bytes, write_outputs
     from ..progress import progress
-    from ..stress import STRESS_FILE, run_stress
+    from ..studies import STRESS_FILE, clean_json, run_stress
 
     out = check_output_dir(args.out)
     only = args.only.split(",") if args.only else None

@@ -1,0 +1,297 @@
+"""Run a parsed scene and write its results (SPEC 3: ``result.npz``, ``summary.json``).
+
+The functional core is :func:`run_scene` (a :class:`~comparisons.scenes.Scene`
+in, a :class:`RunOutcome` out); :func:`result_arrays` and :func:`summary`
+turn an outcome into the two output documents and :func:`write_run` writes
+them atomically. Only :mod:`discrete` is imported: a discrete-only run never
+loads scikit-fem or matplotlib.
+
+``result.npz`` arrays
+    ``positions`` (*shape, d) float64 final true positions; ``t`` () int64
+    final time (-1 for ``method = "direct"``: the t -> infinity limit);
+    ``broken`` (m, 2, d) int64 index pairs of every broken bond (defects
+    included); ``broken_step`` (m,) int64 (0 for defects); ``broken_energy``
+    (m,) float64 the bond's DEE term when it broke; ``energy`` (t+1,) float64
+    DEE of C^0..C^t if recorded; ``trajectory`` (n, *shape, d) float64 and
+    ``trajectory_steps`` (n,) int64 if recorded.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import importlib.metadata
+import logging
+import math
+import platform
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import discrete
+
+from ..errors import RunFailed
+from ..io import json_bytes, npz_writer, write_outputs
+from ..progress import ProgressCallback
+from ..scenes import RunSpec, Scene
+
+__all__ = [
+    "RunOutcome",
+    "run_scene",
+    "with_steps",
+    "result_arrays",
+    "summary",
+    "write_run",
+    "versions",
+    "git_revision",
+    "RESULT_FILE",
+    "SUMMARY_FILE",
+]
+
+logger = logging.getLogger(__name__)
+
+RESULT_FILE = "result.npz"
+SUMMARY_FILE = "summary.json"
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What a scene run produced (arrays as in the module docstring)."""
+
+    scene: Scene
+    method: str
+    positions: np.ndarray
+    t: int
+    energy: np.ndarray | None
+    broken: np.ndarray
+    broken_step: np.ndarray
+    broken_energy: np.ndarray
+    trajectory: np.ndarray | None
+    trajectory_steps: np.ndarray | None
+    intact: np.ndarray | None
+    split: bool
+    equilibrium_reached: bool | None
+    final_dee: float
+    timings: dict = field(default_factory=dict)
+
+
+def with_steps(scene: Scene, steps: int) -> Scene:
+    """The same scene run for exactly ``steps`` time steps (``--steps`` of the CLI)."""
+    run = scene.run
+    rec = run.record
+    new = RunSpec(
+        steps=steps,
+        until=None,
+        record=rec,
+        every=run.every,
+        method="step",
+        tol=run.tol,
+        max_steps=run.max_steps,
+    )
+    return dataclasses.replace(scene, run=new)
+
+
+def run_scene(scene: Scene, *, progress: ProgressCallback | None = None) -> RunOutcome:
+    """Run ``scene`` as its ``[run]`` table says.
+
+    ``method = "step"`` calls :func:`discrete.simulate`; ``method = "direct"``
+    calls :func:`discrete.equilibrium` (SPEC 2.6) and steps nothing.
+
+    Raises
+    ------
+    RunFailed
+        If the computation fails (e.g. a non-finite state).
+    """
+    model, run = scene.model, scene.run
+    lat = model.lattice
+    t0 = time.perf_counter()
+    try:
+        if run.method == "direct":
+            positions = np.asarray(discrete.equilibrium(model), dtype=float)
+            d = lat.dim
+            elapsed = time.perf_counter() - t0
+            return RunOutcome(
+                scene=scene,
+                method="direct",
+                positions=positions,
+                t=-1,
+                energy=None,
+                broken=np.zeros((0, 2, d), dtype=np.int64),
+                broken_step=np.zeros(0, dtype=np.int64),
+                broken_energy=np.zeros(0),
+                trajectory=None,
+                trajectory_steps=None,
+                intact=None,
+                split=False,
+                equilibrium_reached=True,
+                final_dee=float(discrete.dee(lat, positions)),
+                timings={"solve": elapsed},
+            )
+        result = discrete.simulate(model, progress=progress, **run.simulate_options())
+    except _discrete_errors() as e:
+        raise RunFailed(f"{scene.source or scene.name}: run: {type(e).__name__}: {e}") from e
+    elapsed = time.perf_counter() - t0
+    timings = {k: float(v) for k, v in dict(result.timings or {}).items()}
+    timings["simulate"] = elapsed
+    positions = np.asarray(result.positions, dtype=float)
+    return RunOutcome(
+        scene=scene,
+        method="step",
+        positions=positions,
+        t=int(result.t),
+        energy=None if result.energy is None else np.asarray(result.energy, dtype=float),
+        broken=np.asarray(result.broken, dtype=np.int64).reshape(-1, 2, lat.dim),
+        broken_step=np.asarray(result.broken_step, dtype=np.int64).reshape(-1),
+        broken_energy=np.asarray(result.broken_energy, dtype=float).reshape(-1),
+        trajectory=result.trajectory,
+        trajectory_steps=result.trajectory_steps,
+        intact=result.intact,
+        split=bool(result.split),
+        equilibrium_reached=result.equilibrium_reached,
+        final_dee=float(discrete.dee(lat, positions, result.intact)),
+        timings=timings,
+    )
+
+
+def _discrete_errors() -> tuple[type[BaseException], ...]:
+    """The error classes of :mod:`discrete` a run can raise on valid input."""
+    from discrete.lattice import LatticeError
+    from discrete.leaders import MotionError
+    from discrete.model import ModelError
+
+    names = ("NumericalError", "ModelError", "LatticeError", "MotionError")
+    found = [getattr(discrete, n) for n in names if isinstance(getattr(discrete, n, None), type)]
+    return tuple({*found, LatticeError, MotionError, ModelError})
+
+
+def result_arrays(outcome: RunOutcome) -> dict[str, np.ndarray]:
+    """The arrays of ``result.npz`` (SPEC 3), keyed by name."""
+    rec = outcome.scene.run.record
+    arrays: dict[str, np.ndarray] = {
+        "positions": np.ascontiguousarray(outcome.positions, dtype=np.float64),
+        "t": np.asarray(outcome.t, dtype=np.int64),
+        "broken": np.asarray(outcome.broken, dtype=np.int64),
+        "broken_step": np.asarray(outcome.broken_step, dtype=np.int64),
+        "broken_energy": np.asarray(outcome.broken_energy, dtype=np.float64),
+    }
+    if "energy" in rec and outcome.energy is not None:
+        arrays["energy"] = np.asarray(outcome.energy, dtype=np.float64)
+    if "trajectory" in rec and outcome.trajectory is not None:
+        arrays["trajectory"] = np.asarray(outcome.trajectory, dtype=np.float64)
+        arrays["trajectory_steps"] = np.asarray(outcome.trajectory_steps, dtype=np.int64)
+    return arrays
+
+
+def summary(
+    outcome: RunOutcome,
+    *,
+    steps_override: int | None = None,
+    arrays: dict[str, np.ndarray] | None = None,
+) -> dict[str, Any]:
+    """The ``summary.json`` document: scene echo, headline numbers, timings, versions.
+
+    ``arrays`` (the :func:`result_arrays` of ``outcome``, if already built) only
+    supplies the array shapes listed in the summary.
+    """
+    sc = outcome.scene
+    arrays = result_arrays(outcome) if arrays is None else arrays
+    n_defects = int(np.count_nonzero(outcome.broken_step == 0))
+    return {
+        "scene": {
+            "name": sc.name,
+            "description": sc.description,
+            "source": None if sc.source is None else str(sc.source),
+            "toml": _jsonable(sc.raw),
+        },
+        "run": {**_jsonable(dataclasses.asdict(sc.run)), "steps_override": steps_override},
+        "method": outcome.method,
+        "t": None if outcome.t < 0 else outcome.t,
+        "final_dee": _jsonable(outcome.final_dee),
+        "broken_count": int(len(outcome.broken)),
+        "broken_in_run": int(len(outcome.broken)) - n_defects,
+        "split": bool(outcome.split),
+        "equilibrium_reached": outcome.equilibrium_reached,
+        "arrays": {k: list(v.shape) for k, v in arrays.items()},
+        "timings": _jsonable(outcome.timings),
+        "versions": versions(),
+        "git_revision": git_revision(),
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+    }
+
+
+def write_run(
+    outcome: RunOutcome, out_dir: str | Path, *, steps_override: int | None = None
+) -> list[Path]:
+    """Write ``result.npz`` and ``summary.json`` into ``out_dir``, all or nothing."""
+    t0 = time.perf_counter()
+    arrays = result_arrays(outcome)
+    doc = summary(outcome, steps_override=steps_override, arrays=arrays)
+    doc["timings"]["serialise"] = time.perf_counter() - t0
+    files = {RESULT_FILE: npz_writer(arrays), SUMMARY_FILE: _json_writer(doc)}
+    return write_outputs(out_dir, files)
+
+
+def _json_writer(doc: dict):
+    data = json_bytes(doc)  # serialise first: a bad value fails before any file exists
+
+    def write(fh) -> None:
+        fh.write(data)
+
+    return write
+
+
+def versions() -> dict[str, str | None]:
+    """Versions of the interpreter and the numerical stack (no heavy imports)."""
+    out: dict[str, str | None] = {"python": platform.python_version()}
+    for dist in ("numpy", "scipy", "numba", "centroid-fe"):
+        try:
+            out[dist] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+def git_revision() -> str | None:
+    """``git describe``-style revision of the source tree (``+dirty`` if modified), or None."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        rev = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5
+        )
+        if rev.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+        return rev.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def _jsonable(obj: Any) -> Any:
+    """Plain JSON types: inf/nan as strings, datetimes as ISO text, tuples as lists."""
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, bool | str) or obj is None:
+        return obj
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else str(obj)
+    if isinstance(obj, int):
+        return obj
+    if isinstance(obj, _dt.date | _dt.time):
+        return obj.isoformat()
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    return str(obj)

@@ -1,0 +1,67 @@
+"""The PDF report: one section per figure group of the paper.
+
+``build_report(out, config)`` runs every registered section builder and writes
+one PDF atomically. A section is a function of a :class:`ReportContext`
+returning a :class:`Section`, registered with :func:`register_section`::
+
+    from comparisons.report import ReportContext, Section, register_section
+
+    @register_section(130, "Fig 13: uniaxial pull to equilibrium")
+    def fig13(ctx: ReportContext) -> Section:
+        scene = ctx.scene("fig13-uniaxial")
+        rec = ctx.run(scene, record=("energy", "broken"))
+        ...
+        return Section(title="...", claim="...", figures=[...], tables=[...],
+                       verdict=True, verdict_text="...", parameters=ctx.parameters(scene))
+
+Modules:
+
+* ``_context``: the section types, the registry, the configuration and the context;
+* ``_build``: the page layout and the PDF;
+* ``_sections``, ``_fracture``, ``_performance``: the sections, per figure group.
+"""
+
+from __future__ import annotations
+
+from ._build import ReportBuild, build_report
+from ._context import (
+    CONVEXITY_FACTOR,
+    DEFECT_FLOOR,
+    EXTENSION_MODULES,
+    NEAR_RADIUS,
+    Figure,
+    ReportConfig,
+    ReportContext,
+    ReportError,
+    Section,
+    SectionBuilder,
+    Table,
+    fmt,
+    holds,
+    load_extensions,
+    register_section,
+    registered_sections,
+    section_titles,
+)
+
+__all__ = [
+    "ReportBuild",
+    "build_report",
+    "CONVEXITY_FACTOR",
+    "DEFECT_FLOOR",
+    "EXTENSION_MODULES",
+    "NEAR_RADIUS",
+    "Figure",
+    "ReportConfig",
+    "ReportContext",
+    "ReportError",
+    "Section",
+    "SectionBuilder",
+    "Table",
+    "fmt",
+    "holds",
+    "load_extensions",
+    "register_section",
+    "registered_sections",
+    "section_titles",
+]

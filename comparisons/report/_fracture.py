@@ -1,0 +1,465 @@
+"""The report's sections for the fracture rows of the catalogue (SPEC 6, Fig 13-18).
+
+Registered on import through the hook of :mod:`comparisons.report` (orders
+130-180). Each builder runs the shipped fracture scenes through the report's
+cached runner, measures the crack (:mod:`discrete.crack`), the Griffith
+quantities (:mod:`comparisons.engine._griffith`) and -- for Fig 18 -- the critical
+threshold and the growth of the plateau, draws the figures of
+:mod:`comparisons.figures._fracture`, and decides the verdict by the rule its text
+states.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from typing import Any
+
+import numpy as np
+
+from ..figures import _fracture as F
+from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+
+#: Fig 16: the energy balance holds if (E_b + E^D crack) / E^D notched is within this of 1.
+BALANCE_TOL = 0.05
+#: Fig 18: "abrupt": the DEE falls below this fraction of its plateau value ...
+OPEN_DROP = 0.3
+#: ... within this many steps of the opening.
+OPEN_WITHIN = 60
+#: Fig 18: "almost flat": relative DEE variation over the quiet interval below this.
+FLAT = 0.01
+
+
+def _history(scene: Any, rec: Any):
+    from discrete.crack import crack_history
+
+    return crack_history(scene.model.lattice, rec)
+
+
+def _leader_ranks(scene: Any) -> list[int]:
+    lat = scene.model.lattice
+    return [
+        int(np.ravel_multi_index(tuple(k), lat.shape))
+        for g in scene.model.leaders
+        for k in g.indices
+        if lat.is_true(k)
+    ]
+
+
+def _snapshots(scene: Any, rec: Any, times: list[int], title: str):
+    return F.crack_snapshots_figure(
+        rec.trajectory,
+        rec.trajectory_steps,
+        rec.broken,
+        rec.broken_step,
+        times,
+        leader_ranks=_leader_ranks(scene),
+        suptitle=title,
+    )
+
+
+# ------------------------------------------------------------------ Fig 13
+
+
+@register_section(130, "Fig 13: uniaxial pull to equilibrium, DEE history and sigma^D")
+def fig13(ctx: ReportContext) -> Section:
+    import discrete
+
+    from ..engine import deformed_area, discrete_stress_squared
+
+    scene = ctx.scene("fig13-uniaxial")
+    rec = ctx.run(scene, record=("energy",))
+    x_direct = discrete.equilibrium(scene.model)
+    gap = float(np.max(np.abs(rec.positions - x_direct)))
+    e = float(rec.energy[-1])
+    area = deformed_area(scene.model.lattice.shape, rec.positions)
+    s2 = discrete_stress_squared(e, area)
+    t_stop = max(int(g.motion.end_time) for g in scene.model.leaders)
+    efig = F.crack_energy_figure(rec.energy, np.zeros(0), markers={"stop": t_stop})
+    lat_fig = F.broken_lattice_figure(
+        rec.positions,
+        np.zeros((0, 2, 2), int),
+        np.zeros(0, int),
+        title=f"equilibrium, t = {rec.t}",
+        leaders=rec.positions.reshape(-1, 2)[_leader_ranks(scene)],
+    )
+    ok = bool(rec.equilibrium_reached) and gap < 1e-6 and s2 > 0
+    return Section(
+        title="",
+        claim=(
+            "Paper Fig 13 / eq. (3): the left side held, the right side pulled along x and "
+            "stopped, the body reaches an equilibrium; its DEE and the area of the deformed "
+            "body define the discrete uniaxial stress (sigma^D)^2 = alpha E^D / A "
+            "(paper: 12.5 / 382 ~ 0.03 alpha). Here the leaders stop at t = 360, not 180: "
+            "the same load drives the notched scenes of Fig 16-18, and at 12x12 the pull "
+            "they need, applied within 180 steps, breaks the 12 bonds next to the pulled "
+            "column instead of opening the notch (measured; scene description)."
+        ),
+        figures=[
+            Figure(efig, "DEE history: loading ramp to the stop, relaxation to equilibrium."),
+            Figure(lat_fig, "Equilibrium configuration (leaders red)."),
+        ],
+        tables=[
+            Table(
+                "Uniaxial equilibrium",
+                ["t (equilibrium)", "E^D", "A", "(sigma^D)^2", "|x_step - x_direct| max"],
+                [[rec.t, e, area, s2, gap]],
+                note="A: shoelace area of the deformed boundary polygon (image of the "
+                "boundary-node loop).",
+            )
+        ],
+        verdict=ok,
+        verdict_text=(
+            "Rule: the stepping stops at equilibrium (tol 1e-10) and agrees with the direct "
+            f"sparse solve within 1e-6 a. Measured: reached = {rec.equilibrium_reached}, "
+            f"max difference {fmt(gap)} a; (sigma^D)^2 = {fmt(s2, 4)}."
+        ),
+        parameters=ctx.parameters(scene),
+        summary={"E^D": e, "(sigma^D)^2": s2},
+    )
+
+
+# --------------------------------------------------------------- Fig 14/15
+
+
+@register_section(140, "Fig 14/15: the crack stabilises (s_f = 1.17) or splits the body (1.12)")
+def fig14_15(ctx: ReportContext) -> Section:
+    rows, figs = [], []
+    outcome = {}
+    for name in ("fig14-crack-stable", "fig15-crack-split"):
+        scene = ctx.scene(name)
+        rec = ctx.run(scene, record=("energy", "broken", "trajectory"))
+        h = _history(scene, rec)
+        outcome[name] = h
+        t_end = int(rec.t)
+        times = [80, 160, h.split_step or 300, t_end]
+        figs.append(
+            Figure(
+                _snapshots(scene, rec, times, f"{name}, s_f = {scene.model.fracture.threshold}"),
+                f"{name}: cracked lattice at t = 80 (stop), 160, "
+                f"{'the split' if h.split_step else '300'} and the end.",
+            )
+        )
+        figs.append(
+            Figure(
+                F.crack_history_figure(h, markers={"stop": 80}),
+                f"{name}: broken bonds and crack length against time.",
+            )
+        )
+        rows.append(
+            [
+                name,
+                scene.model.fracture.threshold,
+                int(h.broken_count[-1]),
+                h.growth_stopped(),
+                h.final_length,
+                h.split_step,
+            ]
+        )
+    stable = outcome["fig14-crack-stable"].split_step is None
+    split = outcome["fig15-crack-split"].split_step is not None
+    from discrete.crack import critical_threshold
+
+    ctx.status("fig14-crack-stable: critical threshold by bisection")
+    crit = critical_threshold(
+        ctx.scene("fig14-crack-stable").model, stable=1.17, splitting=1.12, steps=2000, tol=1e-4
+    )
+    slowest = max((st for _, sp, st in crit.evaluations if sp and st is not None), default=None)
+    return Section(
+        title="",
+        claim=(
+            "Paper Fig 14/15: two bottom leaders pushed at 45 degrees, stopped at t = 80: with "
+            "s_f = 1.17 the crack keeps growing after the stop and stabilises (~160); with "
+            "s_f = 1.12 it does not stop and splits the body (~250)."
+        ),
+        figures=figs,
+        tables=[
+            Table(
+                "Outcomes",
+                ["scene", "s_f", "broken", "last break", "length / a", "split step"],
+                rows,
+                note="Split: first step whose intact-bond graph has more than one component.",
+            ),
+            Table(
+                "Critical threshold of this scene (bisection, runs of 2000 steps)",
+                ["s_c", "stable", "splitting", "runs", "latest split seen"],
+                [[*_digits(crit), len(crit.evaluations), slowest]],
+                note="Between the paper's two thresholds; near it the split comes late "
+                "(the almost-steady behaviour of Fig 18 in this scene too).",
+            ),
+        ],
+        verdict=stable and split,
+        verdict_text=(
+            "Rule: fig14 keeps one component to the end of its run, fig15 splits. Measured: "
+            f"fig14 split step {outcome['fig14-crack-stable'].split_step}, "
+            f"fig15 split step {outcome['fig15-crack-split'].split_step}; the outcome "
+            f"changes at s_c = {crit.threshold:.5f}."
+        ),
+        parameters=ctx.parameters(ctx.scene("fig14-crack-stable"), ctx.scene("fig15-crack-split")),
+        summary={
+            "fig14 last break": outcome["fig14-crack-stable"].growth_stopped(),
+            "fig15 split step": outcome["fig15-crack-split"].split_step,
+            "fig14 s_c": crit.threshold,
+        },
+    )
+
+
+# --------------------------------------------------------------- Fig 16/17
+
+
+@register_section(160, "Fig 16/17: notched uniaxial pull, stable crack, Griffith estimates")
+def fig16_17(ctx: ReportContext) -> Section:
+    from ..engine import griffith_for_model
+
+    scene = ctx.scene("fig16-notch")
+    rec = ctx.run(scene, record=("energy", "broken", "trajectory"))
+    h = _history(scene, rec)
+    g = griffith_for_model(scene.model, rec)
+    t_stop = max(int(gr.motion.end_time) for gr in scene.model.leaders)
+    last = h.growth_stopped()
+    stable = h.split_step is None and (last is None or last < rec.t / 2)
+    balance_ok = abs(g.balance_notched - 1) < BALANCE_TOL
+    figs = [
+        Figure(
+            F.broken_lattice_figure(
+                rec.positions, rec.broken, rec.broken_step, title=f"fig16-notch, t = {rec.t}"
+            ),
+            "Fig 17: the notch (grey) and the bond broken by the load (red), drawn as crack "
+            "faces on the deformed lattice at equilibrium.",
+        ),
+        Figure(
+            F.crack_energy_figure(rec.energy, rec.broken_step, markers={"stop": t_stop}),
+            "DEE history with the break events and the cumulative broken count.",
+        ),
+    ]
+    rows = [[name, value, text] for name, value, text in g.rows()]
+    return Section(
+        title="",
+        claim=(
+            "Paper Fig 16/17, eq. (5)-(7): the uniaxial load of Fig 13 on a body with a "
+            "6-bond notch at the bottom (s_f = 2.62) opens a crack at the notch that reaches "
+            "a stable length; the paper reads beta ~ 25.7 from eq. (6) and finds "
+            "E_b + E^D (12.68) close to the unbroken E^D (12.5)."
+        ),
+        figures=figs,
+        tables=[
+            Table(
+                "Griffith quantities (alpha = 1)",
+                ["quantity", "value", "definition"],
+                rows,
+                note="E_b paper uses n = l (the bonds the load broke; defects cost nothing; "
+                "the paper multiplies by 6). 'Notched' is the same body and load with a "
+                "threshold never reached.",
+            )
+        ],
+        verdict=stable and balance_ok,
+        verdict_text=(
+            "Rule: the body stays whole and no bond breaks in the second half of the run "
+            f"(stable crack), and |(E_b + E^D crack) / E^D notched - 1| < {BALANCE_TOL}. "
+            f"Measured: last break at step {last} of {rec.t}, split {h.split_step}, "
+            f"balance {fmt(g.balance_notched, 4)} (against the unnotched body "
+            f"{fmt(g.balance_sum, 4)}: the defects alone remove "
+            f"{fmt(1 - g.energy_notched / g.energy_unbroken, 3)} of the DEE); "
+            f"beta = {fmt(g.beta, 4)} with l = {g.l}."
+        ),
+        parameters=ctx.parameters(scene),
+        summary={"beta": g.beta, "balance notched": g.balance_notched, "l": g.l},
+    )
+
+
+# ------------------------------------------------------------------ Fig 18
+
+
+@register_section(180, "Fig 18: almost-steady state, critical threshold and plateau growth")
+def fig18(ctx: ReportContext) -> Section:
+    from discrete.crack import leaders_stop, plateau
+
+    scene = ctx.scene("fig18-almost-steady")
+    base = ctx.scene("fig16-notch")
+    rec = ctx.run(scene, record=("energy", "broken", "trajectory"))
+    h = _history(scene, rec)
+    t_stop = leaders_stop(scene.model)
+    p = plateau(rec.broken_step, t_stop, h.split_step)
+    e = np.asarray(rec.energy)
+    steps = 1500 if ctx.config.tiny else 3000
+    search, fine, study = _critical_study(ctx, base.model, steps)
+    flat = abrupt = False
+    var = drop = float("nan")
+    if p.t_open is not None:
+        quiet = e[min(t_stop + 100, p.t_open - 1) : p.t_open]
+        var = float((quiet.max() - quiet.min()) / quiet.mean())
+        j = min(p.t_open + OPEN_WITHIN, len(e) - 1)
+        drop = float(e[j] / e[p.t_open - 1])
+        flat, abrupt = var < FLAT, drop < OPEN_DROP
+    long_plateau = p.t_open is not None and p.duration > t_stop
+    s_f = scene.model.fracture.threshold
+    below = fine.splitting - 1e-6 < s_f < fine.stable
+    fit = study.fit
+    figs = [
+        Figure(
+            F.crack_energy_figure(
+                e, rec.broken_step, markers={"stop": t_stop, "opening": p.t_open or 0}
+            ),
+            "DEE history: loading, the almost flat plateau, the abrupt opening.",
+        ),
+        Figure(
+            _snapshots(
+                scene,
+                rec,
+                [t_stop, (t_stop + (p.t_open or rec.t)) // 2, h.split_step or rec.t, rec.t],
+                f"fig18, s_f = {s_f}",
+            ),
+            "Snapshots: the stop, mid-plateau, the split, the end.",
+        ),
+        Figure(
+            F.plateau_figure(study, title="plateau growth near s_c"),
+            "Plateau duration against s_c - s_f with the two fitted laws.",
+        ),
+    ]
+    rows = [
+        [f"{d:.0e}", f"{s:.12f}", _int(to), _int(dur), _int(sp)]
+        for d, s, to, dur, sp in zip(
+            study.delta,
+            study.thresholds,
+            study.t_open,
+            study.duration,
+            study.split_step,
+            strict=True,
+        )
+    ]
+    fit_rows = []
+    if fit is not None:
+        fit_rows = [
+            [
+                "logarithmic",
+                f"{fit.logarithmic[0]:.4g} + {fit.logarithmic[1]:.4g} ln(1/d)",
+                fit.rms_logarithmic,
+            ],
+            ["power", f"{fit.power[0]:.4g} d^-{fit.power[1]:.4g}", fit.rms_power],
+        ]
+    return Section(
+        title="",
+        claim=(
+            "Paper Fig 18 / 3.4: with a finely tuned threshold (2.5741) the notched body "
+            "shows a long almost-steady phase after the leaders stop, the DEE nearly flat, "
+            "then an abrupt, spontaneous crack opening. Here: the critical threshold of the "
+            "fig16 system by bisection, the scene just below it, and how the plateau grows "
+            "as s_f approaches s_c."
+        ),
+        figures=figs,
+        tables=[
+            Table(
+                f"Critical threshold (bisection, runs of {steps} steps)",
+                ["tol", "s_c", "stable", "splitting", "runs"],
+                [
+                    ["1e-4", *_digits(search), len(search.evaluations)],
+                    ["fine", *_digits(fine), len(fine.evaluations)],
+                ],
+            ),
+            Table(
+                "Plateau study (s_f = s_c - d)",
+                ["d", "s_f", "t_open", "plateau", "split step"],
+                rows,
+                note=f"Leaders stop at {t_stop}; plateau = t_open - t_stop (crack module).",
+            ),
+            Table("Growth law fits", ["law", "fit", "rms rel. residual"], fit_rows),
+        ],
+        verdict=bool(long_plateau and flat and abrupt and below),
+        verdict_text=(
+            f"Rule: s_f of the scene lies within 1e-6 below s_c; the plateau lasts longer than "
+            f"the loading ({t_stop} steps); the DEE varies by < {FLAT:.0%} over it; after the "
+            f"opening it falls below {OPEN_DROP:.0%} within {OPEN_WITHIN} steps. Measured: "
+            f"s_c - s_f = {fmt(fine.stable - s_f)}, plateau {fmt(p.duration)} steps (opening "
+            f"{p.t_open}, split {h.split_step}), variation {fmt(var)}, drop to {fmt(drop)}. "
+            + (
+                f"Growth: {fit.best} fits better (rms {fmt(fit.rms_logarithmic)} vs "
+                f"{fmt(fit.rms_power)}), {fmt(fit.logarithmic[1] * np.log(10), 3)} steps "
+                "per decade of s_c - s_f."
+                if fit is not None
+                else ""
+            )
+        ),
+        parameters=ctx.parameters(scene),
+        summary={
+            "s_c": fine.threshold,
+            "plateau": p.duration,
+            "growth law": fit.best if fit else None,
+        },
+    )
+
+
+def _critical_study(ctx: ReportContext, model: Any, steps: int):
+    """Bisection to 1e-4, refined bisection, plateau study; cached as JSON by content hash."""
+    from discrete.crack import (
+        CriticalSearch,
+        GrowthFit,
+        PlateauStudy,
+        critical_threshold,
+        plateau_study,
+    )
+
+    from ..engine import model_key
+
+    tiny = ctx.config.tiny
+    fine_tol = 1e-9 if tiny else 1e-12
+    deltas = [1e-3, 1e-5, 1e-7] if tiny else [10.0**-k for k in range(2, 11)]
+    key = model_key(model, kind="critical-study", steps=steps, fine_tol=fine_tol, deltas=deltas)
+    path = ctx.cache_dir / "fracture" / f"{key}.json"
+    if ctx.config.use_cache and path.exists():
+        try:
+            d = json.loads(path.read_text())
+            fits = [None if f is None else GrowthFit(**f) for f in (d["fit"], d["fit_split"])]
+            arr = {k: np.array(d["study"][k], dtype=float) for k in _STUDY_ARRAYS}
+            study = PlateauStudy(
+                d["study"]["critical"],
+                **arr,
+                t_stop=d["study"]["t_stop"],
+                fit=fits[0],
+                fit_split=fits[1],
+            )
+            return CriticalSearch(**d["search"]), CriticalSearch(**d["fine"]), study
+        except (KeyError, TypeError, ValueError) as e:  # stale or corrupt: recompute
+            ctx.status(f"ignoring cache entry {path.name}: {e}")
+    ctx.status("fig16-notch: critical threshold by bisection")
+    search = critical_threshold(model, stable=2.62, splitting=2.4, steps=steps, tol=1e-4)
+    fine = critical_threshold(
+        model,
+        stable=search.stable,
+        splitting=search.splitting,
+        steps=steps,
+        tol=fine_tol,
+        max_evaluations=200,
+    )
+    ctx.status("fig16-notch: plateau study")
+    study = plateau_study(model, fine.stable, deltas, steps=steps)
+    doc = {
+        "search": dataclasses.asdict(search),
+        "fine": dataclasses.asdict(fine),
+        "study": {
+            "critical": study.critical,
+            "t_stop": study.t_stop,
+            **{k: [float(v) for v in getattr(study, k)] for k in _STUDY_ARRAYS},
+        },
+        "fit": None if study.fit is None else dataclasses.asdict(study.fit),
+        "fit_split": None if study.fit_split is None else dataclasses.asdict(study.fit_split),
+    }
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(doc))  # inf/nan allowed: Python's json reads them back
+        os.replace(tmp, path)
+    except OSError as e:  # a read-only cache only costs time
+        ctx.status(f"cannot cache the critical study ({e})")
+    return search, fine, study
+
+
+_STUDY_ARRAYS = ("delta", "thresholds", "t_open", "duration", "split_step")
+
+
+def _digits(c: Any) -> list[str]:
+    return [f"{v:.12f}" for v in (c.threshold, c.stable, c.splitting)]
+
+
+def _int(v: float) -> int | None:
+    return int(v) if np.isfinite(v) else None

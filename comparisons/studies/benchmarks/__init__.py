@@ -1,0 +1,1 @@
+"""Measurement modules of `centroid-fe bench` (also runnable as scripts under benchmarks/)."""

@@ -1,0 +1,227 @@
+"""The report engine: sections, a valid PDF with the expected titles, atomic writes, caches."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import comparisons.report as R
+from comparisons.cli import main
+from comparisons.engine import _runcache as runcache
+from comparisons.report import _build as report_build
+from comparisons.report import _context as report_context
+
+#: The deformation rows of SPEC 6 that comparisons.report._sections provides.
+EXPECTED = [
+    "Fig 4 (a): vertex pulled and pushed, FNI vs SNI",
+    "Fig 4/5 (b): static vertex pull vs Cauchy and second gradient",
+    "Fig 6: released vertex, return to the undeformed shape",
+    "Fig 7: same displacement, fast vs slow (rate dependence)",
+    "Fig 8: opposed corners pulled apart, lattice over FE",
+    "Fig 9-12: spontaneous evolution, DEE decay and its fit",
+    "Appendix: 1D monotone DEE and pseudo-leader independence",
+]
+
+
+def _pdf_info(path) -> tuple[int, str]:
+    """Page count and the Keywords entry, read from the file itself."""
+    data = path.read_bytes()
+    assert data.startswith(b"%PDF-") and data.rstrip().endswith(b"%%EOF")
+    pages = len(re.findall(rb"/Type\s*/Page[^s]", data))
+    m = re.search(rb"/Keywords\s*\(((?:[^\\)]|\\.)*)\)", data, re.S)
+    raw = m.group(1).decode("latin-1") if m else ""
+    return pages, re.sub(r"\\(.)", r"\1", raw)  # PDF string escapes: \( \) \\
+
+
+def _pdftotext(path) -> str | None:
+    exe = shutil.which("pdftotext")
+    if exe is None:
+        return None
+    return subprocess.run([exe, str(path), "-"], capture_output=True, text=True, check=True).stdout
+
+
+@pytest.fixture
+def registry(monkeypatch):
+    """An empty section registry, restored afterwards."""
+    R.load_extensions()  # import extensions now so they do not register into the fake one
+    reg: list = []
+    monkeypatch.setattr(report_context, "_REGISTRY", reg)
+    return reg
+
+
+def _fake_builder(ctx: R.ReportContext) -> R.Section:
+    from comparisons.figures import _plots as P
+
+    t = np.arange(50, dtype=float)
+    fig = P.energy_figure([P.Series("decay", t, np.exp(-0.1 * t))])
+    return R.Section(
+        title="",
+        claim="A constructed claim.",
+        figures=[R.Figure(fig, "a constructed decay", gallery="fake-decay")],
+        tables=[R.Table("numbers", ["name", "value"], [["x", 1.2345678], ["y", None]])],
+        verdict=True,
+        verdict_text="Rule: constructed. Holds.",
+        parameters="[fake]\n  lattice.shape = [3, 3]",
+        summary={"x": 1.2345678},
+    )
+
+
+def test_section_titles_list_the_catalogue_rows_in_order() -> None:
+    titles = R.section_titles()
+    assert [t for t in titles if t in EXPECTED] == EXPECTED
+    orders = [o for o, _, _ in R.registered_sections()]
+    assert orders == sorted(orders)
+
+
+def test_register_section_orders_and_replaces(registry) -> None:
+    R.register_section(20, "B")(_fake_builder)
+    R.register_section(10, "A")(_fake_builder)
+    R.register_section(30, "A")(_fake_builder)  # same title again: replaced and moved
+    assert [t for _, t, _ in registry] == ["B", "A"]
+
+
+def test_report_builds_a_valid_pdf_with_titles_tables_and_gallery(registry, tmp_path) -> None:
+    R.register_section(10, "Constructed section")(_fake_builder)
+    out = tmp_path / "sub" / "report.pdf"
+    build = R.build_report(out, R.ReportConfig(progress=False), gallery=tmp_path / "docs")
+    assert build.path == out and out.exists()
+    assert build.titles == ["Constructed section"] and build.failed == []
+    pages, keywords = _pdf_info(out)
+    assert pages == build.pages == 3  # front page, section text page, one figure page
+    assert keywords == "Constructed section"
+    joined = "\n".join(build.texts)
+    assert "1. Constructed section" in joined and "Verdict: holds" in joined
+    assert "1.23" in joined and "Figure 1: a constructed decay" in joined
+    assert "git revision:" in joined and "numba" in joined
+    text = _pdftotext(out)
+    if text is not None:
+        assert "Constructed section" in text and "Verdict: holds" in text
+    png = tmp_path / "docs" / "fake-decay.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size < 150_000
+    assert [p.name for p in out.parent.iterdir()] == ["report.pdf"]  # no temp file left
+
+
+def test_a_failing_section_is_reported_and_the_cli_exits_1(registry, tmp_path, capsys) -> None:
+    def broken(ctx):
+        raise RuntimeError("constructed failure")
+
+    R.register_section(10, "Good")(_fake_builder)
+    R.register_section(20, "Broken")(broken)
+    out = tmp_path / "r.pdf"
+    code = main(["report", "--out", str(out), "--quiet"])
+    assert code == 1
+    cap = capsys.readouterr()
+    assert "Broken: ERROR RuntimeError: constructed failure" in cap.out
+    assert "1 section(s) failed" in cap.err
+    pages, keywords = _pdf_info(out)
+    assert keywords == "Good; Broken" and pages == 4
+
+
+def test_the_pdf_is_written_atomically(registry, tmp_path, monkeypatch) -> None:
+    R.register_section(10, "Constructed section")(_fake_builder)
+    out = tmp_path / "report.pdf"
+    out.write_bytes(b"old")
+
+    def fail(*args, **kwargs):
+        raise OSError("disk full (constructed)")
+
+    monkeypatch.setattr(report_build, "_section_pages", fail)
+    with pytest.raises(OSError, match="constructed"):
+        R.build_report(out, R.ReportConfig(progress=False))
+    assert out.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.pdf"]
+
+
+def test_output_that_is_a_folder_is_one_clear_error(tmp_path, capsys) -> None:
+    assert main(["report", "--out", str(tmp_path), "--quiet", "--only", "nothing"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is a folder" in err[0]
+
+
+def test_only_that_matches_nothing_is_an_error(tmp_path, capsys) -> None:
+    code = main(["report", "--out", str(tmp_path / "r.pdf"), "--only", "no such section"])
+    assert code == 2 and "nothing to report" in capsys.readouterr().err
+    assert not (tmp_path / "r.pdf").exists()
+
+
+# -------------------------------------------------------------------- caches
+
+
+def test_run_cache_hits_and_misses(tmp_path) -> None:
+    from discrete import Lattice, LeaderGroup, Model, Velocity
+
+    model = Model(Lattice((4, 4)), leaders=(LeaderGroup(((3, 3),), Velocity((0.1, 0.1))),))
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return runcache.RunRecord(
+            positions=np.full((4, 4, 2), float(len(calls))), t=5, energy=np.arange(6.0), seconds=0.5
+        )
+
+    a = runcache.cached_run(model, compute, root=tmp_path, steps=5)
+    b = runcache.cached_run(model, compute, root=tmp_path, steps=5)
+    assert len(calls) == 1 and not a.cached and b.cached
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(b.energy, np.arange(6.0))
+    assert b.trajectory is None and b.t == 5 and b.seconds == 0.5
+    runcache.cached_run(model, compute, root=tmp_path, steps=6)  # other arguments
+    other = Model(Lattice((4, 4), order=2), leaders=model.leaders)
+    runcache.cached_run(other, compute, root=tmp_path, steps=5)  # other model
+    runcache.cached_run(model, compute, root=tmp_path, steps=5, use_cache=False)
+    assert len(calls) == 4
+    assert runcache.model_key(model, steps=5) != runcache.model_key(other, steps=5)
+
+
+def test_context_run_uses_the_scene_settings_and_the_cache(tmp_path) -> None:
+    ctx = R.ReportContext(R.ReportConfig(cache_dir=tmp_path))
+    scene = ctx.scene("fig7a-fast")
+    rec = ctx.run(scene)
+    assert rec.t == scene.run.steps and rec.energy is not None and not rec.cached
+    again = R.ReportContext(R.ReportConfig(cache_dir=tmp_path)).run(scene)
+    assert again.cached and np.array_equal(again.positions, rec.positions)
+    import discrete
+
+    direct = discrete.simulate(scene.model, steps=scene.run.steps)
+    assert np.allclose(rec.positions, direct.positions, atol=0, rtol=0)
+
+
+def test_tiny_config_forces_a_coarse_fe_level() -> None:
+    ctx = R.ReportContext(R.ReportConfig(tiny=True))
+    scene = ctx.scene("fig8-fni")
+    assert scene.continuum.refine == 0 and scene.continuum.tolerance is None
+    assert "tiny report" in ctx.parameters(scene)
+
+
+# ------------------------------------------------------------ real sections
+
+
+def test_tiny_report_has_every_section(tmp_path, monkeypatch, capsys) -> None:
+    """The CI build: every catalogue row on the real scenes, coarse FE, cold caches."""
+    monkeypatch.setenv("CENTROID_FE_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "report.pdf"
+    code = main(["report", "--tiny", "--out", str(out), "--quiet", "--gallery", str(tmp_path)])
+    lines = capsys.readouterr().out.splitlines()
+    pages, keywords = _pdf_info(out)
+    titles = keywords.split("; ")
+    assert [t for t in titles if t in EXPECTED] == EXPECTED
+    assert code == 0, lines
+    assert not [s for s in lines if "ERROR" in s]
+    # rows whose claim is a model invariant (also tested in the discrete suite)
+    assert f"{EXPECTED[2]}: holds" in lines and f"{EXPECTED[3]}: holds" in lines
+    text = _pdftotext(out)
+    if text is not None:
+        for title in EXPECTED:
+            assert title.split(":")[0] in text
+    for name in ("overlay-fig8", "vertex-zoom-fig5", "dee-decay-fig9"):
+        assert (tmp_path / f"{name}.png").stat().st_size < 150_000
+
+
+def test_progress_bar_path_builds_the_same_report(registry, tmp_path, capsys) -> None:
+    R.register_section(10, "Constructed section")(_fake_builder)
+    build = R.build_report(tmp_path / "r.pdf", R.ReportConfig(progress=True))
+    assert build.titles == ["Constructed section"] and build.failed == []
+    assert "report" in capsys.readouterr().err  # the tqdm bar went to stderr

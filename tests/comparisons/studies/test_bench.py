@@ -1,0 +1,100 @@
+"""``centroid-fe bench`` at toy sizes: the document has every field the report reads.
+
+Times are never asserted (they depend on the machine and its load).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from comparisons.cli import main
+from comparisons.studies._bench import (
+    SECTIONS,
+    BenchConfig,
+    BenchError,
+    load_bench,
+    run_bench,
+    write_bench,
+)
+
+
+@pytest.fixture(scope="module")
+def micro() -> BenchConfig:
+    tiny = BenchConfig.named("tiny")
+    return dataclasses.replace(
+        tiny,
+        kernel_cases=((12, 1, 3000), (12, 2, 3000)),
+        fe_levels=(0, 1, 2),
+        fe_models=("cauchy_p1",),
+        lattice_sizes=(12, 24),
+        claim_levels=(0, 1, 2),
+        needs_large=12,
+        cache_tolerance=0.5,
+    )
+
+
+@pytest.fixture(scope="module")
+def doc(micro) -> dict:
+    return run_bench(config=micro, only="kernel,fe,lattice,claim,needs")
+
+
+def test_document_fields(doc):
+    assert doc["sections"] == ["kernel", "fe", "lattice", "claim", "needs"]
+    assert doc["errors"] == {}
+    assert {"kernel", "fe", "lattice", "claim", "needs", "total"} <= set(doc["seconds"])
+    for row in doc["kernel"]["cases"]:
+        assert {"L", "r", "steps", "plain_updates_per_s", "fracture_updates_per_s"} <= set(row)
+        assert row["fracture_overhead"] > 0
+        if doc["kernel"]["c_available"]:
+            assert row["checksum_rel_diff"] < 1e-10  # same scene as the C sweep
+    for key in ("opposed_corners", "vertex"):
+        seq = doc["fe"]["problems"][key]["models"]["cauchy_p1"]
+        assert len(seq["seconds"]) == len(seq["error_finest"]) == 3
+        assert seq["error_finest"][-1] == 0 and seq["rate"] is not None
+        front = doc["fe"]["problems"][key]["pareto"]
+        assert front and all(
+            b["error"] < a["error"] for a, b in zip(front, front[1:], strict=False)
+        )
+    for rows in doc["lattice"]["orders"].values():
+        assert len(rows["rms"]) == 2 and rows["rms"][1] < rows["rms"][0]  # error falls with L
+        assert rows["rate_rms"] > 0
+    claim = doc["claim"]["scenes"]["fig8-fni"]
+    assert claim["discrete"]["stepped_vs_direct_max"] < 1e-6
+    for m in claim["models"].values():
+        assert {"e_D_rms", "fe_seconds_for_e_D", "ratio_vs_direct", "error_rms"} <= set(m)
+    need = doc["needs"]
+    for row in need["direct_vs_stepping"].values():
+        assert row["max_difference"] < 1e-9 and row["speedup"] > 0
+    assert need["early_stop"]["early_steps"] < need["early_stop"]["fixed_steps"]
+    assert need["fe_cache"]["identical"]
+    assert all(m["warm_cached"] for m in need["fe_cache"]["refinement"].values())
+    assert {"energy_overhead", "trajectory_overhead"} <= set(need["history"])
+    assert "fe_cache_speedup" in doc["highlights"]
+
+
+def test_write_and_load_round_trip(doc, tmp_path):
+    paths = write_bench(doc, tmp_path / "b")
+    names = {p.name for p in paths}
+    assert {"bench.json", "kernel.png", "fe.pdf", "lattice.png", "claim.pdf"} <= names
+    back = load_bench(tmp_path / "b")
+    assert back["highlights"].keys() == doc["highlights"].keys()
+    assert load_bench(tmp_path / "b" / "bench.json")["config"] == "tiny"
+
+
+def test_load_bench_refuses_other_files(tmp_path):
+    with pytest.raises(BenchError, match="no bench results"):
+        load_bench(tmp_path)
+    (tmp_path / "bench.json").write_text(json.dumps({"format": 99}))
+    with pytest.raises(BenchError, match="not a bench document"):
+        load_bench(tmp_path)
+
+
+def test_unknown_section_is_a_one_line_error(tmp_path, capsys):
+    assert main(["bench", "--tiny", "--only", "kernel,warp", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "warp" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+    assert set(SECTIONS) == {"kernel", "fe", "lattice", "claim", "needs", "report"}

@@ -1,0 +1,136 @@
+"""Numerical stress tests (issue 6, item 3), fast sizes; `centroid-fe stress` runs them large."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from comparisons.cli import main
+from comparisons.studies import _stress as stress
+
+
+def test_unloaded_lattice_stays_fixed_over_1e5_steps():
+    out = stress.unloaded_fixed("fast")
+    assert out["steps"] == 100_000
+    assert len(out["runs"]) == 4  # r = 1, 2 and spacing 1, 0.1
+    assert out["max_deviation"] <= 1e-12, out["runs"]
+    assert out["ok"]
+
+
+def test_displacement_of_1e3_steps_is_exactly_linear():
+    out = stress.large_displacement("fast")
+    for row in out["runs"]:
+        assert row["finite"]
+        assert row["linearity_error_over_U"] <= 1e-8
+    assert out["ok"]
+
+
+def test_velocity_1e_minus_6_per_step_is_exactly_linear():
+    out = stress.tiny_velocity("fast")
+    assert all(row["relative_error"] <= 1e-8 for row in out["runs"]), out["runs"]
+    assert all(row["max_displacement"] > 0 for row in out["runs"])
+
+
+def test_threshold_around_one_gives_no_nan_and_disintegrates_below_one():
+    out = stress.threshold_near_one("fast")
+    below = [r for r in out["runs"] if r["threshold"] < 1 and not r["loaded"]]
+    assert below and all(r["broken_at_step_1"] == r["bonds"] for r in below)
+    assert all(r["finite"] for r in out["runs"])
+    assert out["ok"]
+
+
+def test_rho_zero_and_every_bond_broken_stay_finite():
+    a = stress.rho_zero("fast")
+    b = stress.every_bond_broken("fast")
+    assert a["ok"] and all(r["broken"] > 0 for r in a["runs"])
+    assert b["ok"] and all(r["inner_max_move"] <= 1e-12 for r in b["runs"])
+
+
+def test_lattices_smaller_than_the_range_and_strips_match_the_oracle():
+    out = stress.small_lattices("fast")
+    shapes = {(tuple(r["shape"]), r["r"]) for r in out["runs"]}
+    assert ((2, 2), 2) in shapes and ((1, 12), 1) in shapes and ((12, 1), 2) in shapes
+    assert max(r["kernel_vs_oracle"] for r in out["runs"]) <= 1e-12
+    assert out["ok"]
+
+
+def test_long_fracture_runs_are_bitwise_reproducible():
+    out = stress.reproducible("fast")
+    assert out["broken"] > 0
+    assert out["identical"] == {"again": True, "chunk_997": True, "chunk_1": True}
+
+
+def test_overflow_names_the_step_and_element_and_the_oracle_agrees():
+    from discrete import Initial, LeaderGroup, Still
+    from discrete.oracle import oracle_run
+
+    start = Initial(kind="scaled", factor=1.6e308 / 2.5)  # 6 x 6: |X - c| <= 2.5
+    for r in (1, 2):
+        m = stress._model((6, 6), r, [LeaderGroup(((0, 0),), Still())], initial=start)
+        got = stress.nonfinite_run(m, 10)
+        assert got["ok"], got
+        assert got["step"] == 1 and got["previous_step_finite"]
+        with np.errstate(all="ignore"):
+            ref = oracle_run(m, got["step"])["positions"]
+        i, j = got["element"]
+        assert not np.all(np.isfinite(ref[i, j])), "the named element is finite in the oracle"
+
+
+def test_overflow_from_a_fast_leader_names_an_element():
+    from discrete import Velocity
+
+    for r in (1, 2):
+        m = stress._model((6, 6), r, [stress._vertex((6, 6), Velocity((1e306, 1e306)))])
+        got = stress.nonfinite_run(m, 170)
+        assert got["step"] is not None and got["previous_step_finite"], got["message"]
+
+
+def test_fe_limits_report_residual_and_condition_or_raise():
+    lim = stress.gradient_length_limits("fast")
+    assert lim["tends_to_cauchy"], [
+        (r["length"], r.get("difference_to_cauchy_over_U")) for r in lim["runs"]
+    ]
+    inc = stress.nearly_incompressible("fast")
+    assert inc["poisson_half_refused"]
+    for row in lim["runs"] + [inc["runs"][-1]["p1"], inc["runs"][-1]["p2"]]:
+        assert ("raised" in row) or (row["residual"] <= 1e-8 and row["condition"] > 0), row
+    # P1 locks as nu -> 0.5: its distance to P2 grows
+    gaps = [r["p1_vs_p2_over_U"] for r in inc["runs"]]
+    assert gaps[-1] > gaps[0]
+    assert lim["ok"] and inc["ok"]
+
+
+def test_argyris_refinement_reports_condition_growth():
+    out = stress.argyris_floor("fast")
+    conds = [r["condition"] for r in out["runs"]]
+    assert all(r["residual"] <= 1e-8 for r in out["runs"])
+    assert conds == sorted(conds)  # the condition estimate grows with refinement
+    assert out["ok"]
+
+
+def test_solve_report_flags_garbage(monkeypatch):
+    """A solution that does not reproduce its patch displacement is not ok."""
+    from continuum import solve_cauchy
+
+    prob, Material = stress._corner_problem("fast")
+    kw = stress._mesh_kw(prob, "fast", 0)
+    sol = solve_cauchy(prob, Material(), degree=1, **kw)
+    sol.u = sol.u * 1.5  # wrong by construction
+    assert not stress.solve_report(lambda: sol, prob)["ok"]
+
+
+def test_stress_cli_writes_json(tmp_path):
+    out = tmp_path / "st"
+    assert (
+        main(["stress", "--fast", "--only", "rho_zero,reproducible", "--out", str(out), "--quiet"])
+        == 0
+    )
+    doc = json.loads((out / "stress.json").read_text())
+    assert set(doc["cases"]) == {"rho_zero", "reproducible"} and doc["ok"] is True
+    assert stress.load_stress(out) == doc
+    with pytest.raises(stress.StressError, match="no stress results"):
+        stress.load_stress(tmp_path)
+    assert main(["stress", "--fast", "--only", "nope", "--out", str(tmp_path / "x")]) == 2
+    assert not (tmp_path / "x").exists()
