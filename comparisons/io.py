@@ -10,19 +10,23 @@ is left behind either. Ctrl-C is held back during the renames themselves, so a
 new file is never paired with an old one.
 
 Serialise what can fail cheaply (JSON) *before* calling these writers:
-:func:`json_bytes` raises on values JSON cannot hold (nan, objects).
+:func:`json_writer` serialises at once and raises on values JSON cannot hold.
+Every JSON output goes through :func:`json_ready` (non-finite floats become
+``null``).
 """
 
 from __future__ import annotations
 
 import contextlib
+import datetime as _dt
 import json
+import math
 import os
 import signal
 import tempfile
 import threading
 from collections.abc import Callable, Mapping
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import BinaryIO
 
 import numpy as np
@@ -34,7 +38,9 @@ __all__ = [
     "Writer",
     "npz_writer",
     "bytes_writer",
+    "json_ready",
     "json_bytes",
+    "json_writer",
     "write_atomic",
     "write_outputs",
     "check_output_dir",
@@ -71,9 +77,44 @@ def bytes_writer(data: bytes) -> Writer:
     return write
 
 
+def json_ready(obj: object, *, other: Callable[[object], object] | None = None) -> object:
+    """``obj`` as plain JSON values: the one treatment every JSON output of the toolkit gets.
+
+    Mappings get string keys, tuples and arrays become lists, numpy scalars
+    Python numbers, dates and times ISO text, paths strings, and a float that is
+    not finite (nan, inf) becomes ``null``. Anything else raises ``TypeError``
+    unless ``other`` converts it (e.g. ``repr`` for diagnostics).
+    """
+    if isinstance(obj, Mapping):
+        return {str(k): json_ready(v, other=other) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [json_ready(v, other=other) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return json_ready(obj.tolist(), other=other)
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if obj is None or isinstance(obj, bool | int | str):
+        return obj
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, _dt.date | _dt.time):
+        return obj.isoformat()
+    if isinstance(obj, PurePath):
+        return str(obj)
+    if other is not None:
+        return other(obj)
+    raise TypeError(f"{type(obj).__name__} is not a JSON value")
+
+
 def json_bytes(obj: object) -> bytes:
-    """Strict JSON (no nan/inf), indented, UTF-8, newline-terminated."""
-    return (json.dumps(obj, indent=2, allow_nan=False, sort_keys=False) + "\n").encode("utf-8")
+    """:func:`json_ready` ``obj`` as indented UTF-8 JSON, newline-terminated."""
+    text = json.dumps(json_ready(obj), indent=2, allow_nan=False, sort_keys=False)
+    return (text + "\n").encode("utf-8")
+
+
+def json_writer(obj: object) -> Writer:
+    """A :data:`Writer` of ``obj`` as JSON, serialised now (a bad value fails before any file)."""
+    return bytes_writer(json_bytes(obj))
 
 
 def read_json_document(

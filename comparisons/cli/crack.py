@@ -122,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
     import discrete
 
     from ..errors import RunFailed, UserError
-    from ..io import check_output_dir, json_bytes, npz_writer, write_outputs
+    from ..io import check_output_dir, json_writer, npz_writer, write_outputs
+    from ..provenance import provenance
     from ..scenes import load_scene
 
     scene = load_scene(args.scene)
@@ -160,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
         "broken_step": np.asarray(result.broken_step, dtype=np.int64),
         "broken_energy": np.asarray(result.broken_energy, dtype=float),
     }
-    files = {"crack.json": lambda fh: fh.write(json_bytes(doc)), "crack.npz": npz_writer(arrays)}
+    doc["provenance"] = provenance(scene.raw)
+    files = {"crack.json": json_writer(doc), "crack.npz": npz_writer(arrays)}
     if args.figures:
         files.update(_figures(scene, result, doc))
     write_outputs(out, files)

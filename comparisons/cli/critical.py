@@ -82,12 +82,6 @@ def _fit_doc(fit: Any) -> dict | None:
     }
 
 
-def _clean(v: Any) -> Any:
-    if isinstance(v, float | np.floating):
-        return float(v) if np.isfinite(v) else None
-    return v
-
-
 def critical_document(search: Any, study: Any | None = None, fine: Any | None = None) -> dict:
     """The JSON document of ``critical.json``."""
     doc: dict[str, Any] = {
@@ -112,9 +106,9 @@ def critical_document(search: Any, study: Any | None = None, fine: Any | None = 
             "t_stop": study.t_stop,
             "delta": [float(d) for d in study.delta],
             "threshold": [float(s) for s in study.thresholds],
-            "t_open": [_clean(v) for v in study.t_open],
-            "duration": [_clean(v) for v in study.duration],
-            "split_step": [_clean(v) for v in study.split_step],
+            "t_open": list(study.t_open),
+            "duration": list(study.duration),
+            "split_step": list(study.split_step),
             "fit": _fit_doc(study.fit),
             "fit_split": _fit_doc(study.fit_split),
         }
@@ -125,7 +119,8 @@ def run(args: argparse.Namespace) -> int:
     from discrete.crack import CrackError, critical_threshold, plateau_study
 
     from ..errors import UserError
-    from ..io import bytes_writer, check_output_dir, json_bytes, write_outputs
+    from ..io import bytes_writer, check_output_dir, json_writer, write_outputs
+    from ..provenance import provenance
     from ..scenes import load_scene
 
     scene = load_scene(args.scene)
@@ -163,7 +158,8 @@ def run(args: argparse.Namespace) -> int:
     except CrackError as e:
         raise UserError(f"{where}: fracture.threshold: {e}") from e
     doc = critical_document(search, study, fine)
-    files = {"critical.json": bytes_writer(json_bytes(doc))}
+    doc["provenance"] = provenance(scene.raw)
+    files = {"critical.json": json_writer(doc)}
     if args.figures and study is not None:
         from ..figures import figure_style, plateau_figure
 

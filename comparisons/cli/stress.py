@@ -33,15 +33,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io import bytes_writer, check_output_dir, json_bytes, write_outputs
+    from ..io import check_output_dir, json_writer, write_outputs
     from ..progress import progress
-    from ..studies import STRESS_FILE, clean_json, run_stress
+    from ..studies import STRESS_FILE, run_stress
 
     out = check_output_dir(args.out)
     only = args.only.split(",") if args.only else None
 
     def save(doc: dict) -> None:  # after every case: a stopped study keeps its results
-        write_outputs(out, {STRESS_FILE: bytes_writer(json_bytes(clean_json(doc)))})
+        write_outputs(out, {STRESS_FILE: json_writer(doc)})
 
     with progress("stress", None, quiet=args.quiet) as bar:
         doc = run_stress("fast" if args.fast else "large", only, progress=bar, on_case=save)

@@ -33,6 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from ..io import json_ready
+
 __all__ = [
     "CACHE_ENV",
     "FEValues",
@@ -152,24 +154,10 @@ class FEValues:
             "level": int(self.level),
             "ndofs": int(self.ndofs),
             "energy": float(self.energy),
-            "timings": _jsonable(self.timings),
-            "info": _jsonable(self.info),
+            "timings": json_ready(self.timings, other=repr),
+            "info": json_ready(self.info, other=repr),
             "extra": sorted(self.extra),
         }
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist() if obj.size <= 16 else f"<array {obj.shape}>"
-    if obj is None or isinstance(obj, bool | int | float | str):
-        return obj
-    return repr(obj)
 
 
 class FECache:

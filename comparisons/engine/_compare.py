@@ -45,6 +45,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..provenance import provenance
 from . import _metrics as M
 from ._cache import FECache, FEValues, solve_key
 from ._mapping import ComparisonError, ContinuumSetup, comparison_time, continuum_setup
@@ -518,6 +519,8 @@ class Comparison:
     setup : ContinuumSetup
     loop : (m,) int64
         Boundary loop (ranks into ``points``).
+    provenance : dict
+        :func:`comparisons.provenance.provenance` of the scene, stamped into ``metrics.json``.
     """
 
     scene: str
@@ -531,6 +534,7 @@ class Comparison:
     setup: ContinuumSetup
     loop: np.ndarray
     timings: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
 
     def flat_metrics(self) -> dict[str, float]:
         """Every metric as ``{"discrete.convexity_defect": v, "cauchy.rms": v, ...}``."""
@@ -714,6 +718,7 @@ def compare_scene(
         setup=setup,
         loop=loop,
         timings=timings,
+        provenance=provenance(scene.raw),
     )
 
 
@@ -742,12 +747,11 @@ def comparison_files(cmp: Comparison) -> dict:
 
     The JSON is serialised here, so a value JSON cannot hold fails before any file is written.
     """
-    from ..io import bytes_writer, json_bytes, npz_writer
+    from ..io import json_writer, npz_writer
 
-    payload = json_bytes(_json_ready(cmp.metrics))
     return {
         "compare.npz": npz_writer(comparison_arrays(cmp)),
-        "metrics.json": bytes_writer(payload),
+        "metrics.json": json_writer({**cmp.metrics, "provenance": cmp.provenance}),
     }
 
 
@@ -759,15 +763,3 @@ def write_comparison(cmp: Comparison, out_dir: str | Path, extra: dict | None = 
     from ..io import write_outputs
 
     return write_outputs(out_dir, {**comparison_files(cmp), **(extra or {})})
-
-
-def _json_ready(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _json_ready(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_json_ready(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    return obj

@@ -20,11 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as _dt
-import importlib.metadata
 import logging
-import math
-import platform
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,8 +31,9 @@ import numpy as np
 import discrete
 
 from ..errors import RunFailed
-from ..io import json_bytes, npz_writer, write_outputs
+from ..io import json_ready, json_writer, npz_writer, write_outputs
 from ..progress import ProgressCallback
+from ..provenance import provenance
 from ..scenes import RunSpec, Scene
 
 __all__ = [
@@ -46,8 +43,6 @@ __all__ = [
     "result_arrays",
     "summary",
     "write_run",
-    "versions",
-    "git_revision",
     "RESULT_FILE",
     "SUMMARY_FILE",
 ]
@@ -192,7 +187,7 @@ def summary(
     steps_override: int | None = None,
     arrays: dict[str, np.ndarray] | None = None,
 ) -> dict[str, Any]:
-    """The ``summary.json`` document: scene echo, headline numbers, timings, versions.
+    """The ``summary.json`` document: scene echo, headline numbers, timings, provenance.
 
     ``arrays`` (the :func:`result_arrays` of ``outcome``, if already built) only
     supplies the array shapes listed in the summary.
@@ -205,20 +200,19 @@ def summary(
             "name": sc.name,
             "description": sc.description,
             "source": None if sc.source is None else str(sc.source),
-            "toml": _jsonable(sc.raw),
+            "toml": json_ready(sc.raw),
         },
-        "run": {**_jsonable(dataclasses.asdict(sc.run)), "steps_override": steps_override},
+        "run": {**json_ready(dataclasses.asdict(sc.run)), "steps_override": steps_override},
         "method": outcome.method,
         "t": None if outcome.t < 0 else outcome.t,
-        "final_dee": _jsonable(outcome.final_dee),
+        "final_dee": json_ready(outcome.final_dee),
         "broken_count": int(len(outcome.broken)),
         "broken_in_run": int(len(outcome.broken)) - n_defects,
         "split": bool(outcome.split),
         "equilibrium_reached": outcome.equilibrium_reached,
         "arrays": {k: list(v.shape) for k, v in arrays.items()},
-        "timings": _jsonable(outcome.timings),
-        "versions": versions(),
-        "git_revision": git_revision(),
+        "timings": json_ready(outcome.timings),
+        "provenance": provenance(sc.raw),
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
 
@@ -231,67 +225,5 @@ def write_run(
     arrays = result_arrays(outcome)
     doc = summary(outcome, steps_override=steps_override, arrays=arrays)
     doc["timings"]["serialise"] = time.perf_counter() - t0
-    files = {RESULT_FILE: npz_writer(arrays), SUMMARY_FILE: _json_writer(doc)}
+    files = {RESULT_FILE: npz_writer(arrays), SUMMARY_FILE: json_writer(doc)}
     return write_outputs(out_dir, files)
-
-
-def _json_writer(doc: dict):
-    data = json_bytes(doc)  # serialise first: a bad value fails before any file exists
-
-    def write(fh) -> None:
-        fh.write(data)
-
-    return write
-
-
-def versions() -> dict[str, str | None]:
-    """Versions of the interpreter and the numerical stack (no heavy imports)."""
-    out: dict[str, str | None] = {"python": platform.python_version()}
-    for dist in ("numpy", "scipy", "numba", "centroid-fe"):
-        try:
-            out[dist] = importlib.metadata.version(dist)
-        except importlib.metadata.PackageNotFoundError:
-            out[dist] = None
-    return out
-
-
-def git_revision() -> str | None:
-    """``git describe``-style revision of the source tree (``+dirty`` if modified), or None."""
-    root = Path(__file__).resolve().parent.parent
-    try:
-        rev = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5
-        )
-        if rev.returncode != 0:
-            return None
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
-        return rev.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return None
-
-
-def _jsonable(obj: Any) -> Any:
-    """Plain JSON types: inf/nan as strings, datetimes as ISO text, tuples as lists."""
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, bool | str) or obj is None:
-        return obj
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else str(obj)
-    if isinstance(obj, int):
-        return obj
-    if isinstance(obj, _dt.date | _dt.time):
-        return obj.isoformat()
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    return str(obj)

@@ -13,8 +13,6 @@ from __future__ import annotations
 import datetime as _dt
 import logging
 import os
-import platform
-import subprocess
 import tempfile
 import textwrap
 import time
@@ -24,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ..provenance import provenance
 from ._context import (
     ReportConfig,
     ReportContext,
@@ -138,43 +137,6 @@ class _Pages:
         self.y -= 0.12
 
 
-def _versions() -> dict[str, str]:
-    out = {"python": platform.python_version()}
-    for mod in ("numpy", "scipy", "numba", "skfem", "matplotlib"):
-        try:
-            out[mod] = __import__(mod).__version__
-        except Exception:  # pragma: no cover - reported, not fatal
-            out[mod] = "not installed"
-    try:
-        from importlib.metadata import version
-
-        out["centroid-fe"] = version("centroid-fe")
-    except Exception:  # pragma: no cover
-        out["centroid-fe"] = "unknown"
-    return out
-
-
-def _git_revision() -> str:
-    root = Path(__file__).resolve().parent.parent
-    try:
-        rev = subprocess.run(
-            ["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True,
-            text=True,
-            timeout=10,
-        ).stdout.strip()
-        return rev + (" (with uncommitted changes)" if dirty else "")
-    except Exception:
-        return "unknown (not a git checkout)"
-
-
 @dataclass
 class ReportBuild:
     """What :func:`build_report` did.
@@ -258,16 +220,16 @@ def _front_page(pages: _Pages, sections: list[Section], config: ReportConfig) ->
         "by the run that wrote it; every verdict follows from the rule stated in its section.",
         width=100,
     )
-    v = _versions()
+    prov = provenance()
     pages.label("Build")
     now = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M:%S %Z")
     lines = [
         f"date: {now}",
-        f"git revision: {_git_revision()}",
+        f"centroid-fe {prov['centroid-fe']}, git revision: {prov['git'] or 'not a git checkout'}",
         "configuration: "
         + ("tiny (CI: coarse fixed FE meshes)" if config.tiny else "full")
         + ("; caches off" if not config.use_cache else "; cached results reused"),
-        "versions: " + ", ".join(f"{k} {val}" for k, val in v.items()),
+        "versions: " + ", ".join(f"{k} {val}" for k, val in prov["packages"].items()),
     ]
     for s in lines:
         pages.text(s, size=8.5, width=110, gap=0.0)

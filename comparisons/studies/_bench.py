@@ -61,7 +61,6 @@ __all__ = [
     "load_bench",
     "plot_bench",
     "benchmark_module",
-    "clean_json",
 ]
 
 log = logging.getLogger(__name__)
@@ -410,11 +409,11 @@ def run_bench(
     -------
     dict
         ``format``, ``config``, ``sections`` (names run), ``created``,
-        ``versions``, ``seconds`` (per section and ``total``), ``errors``
+        ``provenance``, ``seconds`` (per section and ``total``), ``errors``
         (section -> message for a section that failed), and one entry per
         section run.
     """
-    from ..engine import git_revision, versions
+    from ..provenance import provenance
 
     cfg = config if isinstance(config, BenchConfig) else BenchConfig.named(config)
     picked = _parse_only(only)
@@ -423,8 +422,7 @@ def run_bench(
         "config": cfg.name,
         "repeats": cfg.repeats,
         "sections": list(picked),
-        "versions": versions(),
-        "git_revision": git_revision(),
+        "provenance": provenance(),
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "seconds": {},
         "errors": {},
@@ -493,27 +491,12 @@ def highlights(doc: dict) -> dict:
 
 
 # ----------------------------------------------------------------- output
-def clean_json(obj: Any) -> Any:
-    """Plain JSON values: arrays as lists, numpy scalars as Python, inf/nan as None."""
-    if isinstance(obj, dict):
-        return {str(k): clean_json(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [clean_json(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return clean_json(obj.tolist())
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def write_bench(doc: dict, out_dir: str | Path, *, plots: bool = True) -> list[Path]:
     """Write ``DIR/bench.json`` (atomically) and the plots; return the paths written."""
-    from ..io import bytes_writer, json_bytes, write_outputs
+    from ..io import json_writer, write_outputs
 
     out_dir = Path(out_dir)
-    paths = write_outputs(out_dir, {BENCH_FILE: bytes_writer(json_bytes(clean_json(doc)))})
+    paths = write_outputs(out_dir, {BENCH_FILE: json_writer(doc)})
     if plots:
         paths += plot_bench(doc, out_dir)
     return paths

@@ -23,8 +23,6 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import logging
-import platform
-import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -341,42 +339,6 @@ def run_check(
     return CheckReport(rows=rows, baseline_path=path, subset=subset, errors=errors)
 
 
-def _git_revision() -> str | None:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=Path(__file__).resolve().parent,
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=True,
-        )
-        return out.stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        return None
-
-
-def _versions() -> dict:
-    import numpy
-    import scipy
-
-    from ..engine import code_version
-
-    v = {
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "scipy": scipy.__version__,
-    }
-    try:
-        import skfem
-
-        v["scikit-fem"] = skfem.__version__
-    except Exception:  # noqa: BLE001
-        pass
-    v["code"] = code_version()
-    return v
-
-
 def update_baseline(
     baseline_path: str | Path | None = None,
     subset: str | None = None,
@@ -395,7 +357,8 @@ def update_baseline(
     stored anew; otherwise each metric keeps the spread stored for it (a new
     metric gets none, and the floor of its kind, until the next measurement).
     """
-    from ..io import bytes_writer, json_bytes, write_outputs
+    from ..io import json_writer, write_outputs
+    from ..provenance import provenance
     from ._noise import FLOORS, PERTURBATIONS, SAFETY, measure_case
 
     path = Path(baseline_path) if baseline_path is not None else default_baseline_path()
@@ -442,10 +405,9 @@ def update_baseline(
             + (" --measure" if measure else "")
             + (f" --subset {subset}" if subset not in (None, "all") else ""),
             "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-            "git": _git_revision(),
-            "versions": _versions(),
+            "provenance": provenance(),
         },
         "cases": entries,
     }
-    write_outputs(path.parent, {path.name: bytes_writer(json_bytes(doc))})
+    write_outputs(path.parent, {path.name: json_writer(doc)})
     return path

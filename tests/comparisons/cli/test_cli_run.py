@@ -96,9 +96,11 @@ def test_run_writes_exactly_the_spec_outputs(tiny, tmp_path, capsys):
     )
     assert isinstance(s["split"], bool) and s["equilibrium_reached"] is None
     assert s["run"]["steps"] == 30 and s["run"]["steps_override"] is None
-    assert {"python", "numpy", "numba", "centroid-fe"} <= set(s["versions"])
+    prov = s["provenance"]
+    assert {"python", "numpy", "numba"} <= set(prov["packages"]) and prov["centroid-fe"]
+    assert set(prov["code"]) == {"discrete", "continuum"} and len(prov["scene"]) == 64
     assert "simulate" in s["timings"]
-    assert "git_revision" in s
+    assert "git" in prov
 
 
 def test_minimal_record_has_no_history(tiny, tmp_path):

@@ -42,7 +42,7 @@ def test_baseline_says_how_it_was_generated():
     doc = json.loads(default_baseline_path().read_text())
     assert "centroid-fe check --update" in doc["generated"]["command"]
     assert "centroid-fe check --update" in doc["about"]
-    assert doc["generated"]["versions"]["code"]
+    assert doc["generated"]["provenance"]["code"]["continuum"]
     names = {c["case"]["name"] for c in doc["cases"]}
     assert {"fig5-static-fni", "fig8-fni", "appendix-1d-chain", "fig14-crack-stable"} <= names
 
