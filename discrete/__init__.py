@@ -13,6 +13,8 @@ from .lattice import Lattice, LatticeError
 from .leaders import LeaderGroup, MotionError, Path, Still, Velocity
 from .model import Fracture, Initial, Model, ModelError
 from .simulate import NumericalError, Result, simulate
+from .spectral import spectral_field
+from .stencil import Stencil, box_coefficients, stencil_of
 
 __all__ = [
     "Lattice",
@@ -29,6 +31,10 @@ __all__ = [
     "dee",
     "bond_energies",
     "components",
+    "Stencil",
+    "stencil_of",
+    "box_coefficients",
+    "spectral_field",
     "NumericalError",
     "ModelError",
     "LatticeError",

@@ -25,8 +25,12 @@ def dee(lattice: Lattice, positions, intact=None, *, range: int = 1) -> float:  
     """DEE ``sum (|x_k - x_q| - a_b |q-k|)^2 / |q-k|^2`` over intact true-true bonds.
 
     ``range = 1`` is the paper's eq. (2): orthogonal bonds ``(d - a_b)^2``,
-    diagonal ones ``(d - sqrt2 a_b)^2 / 2``. ``range = n`` sums the same term
-    over every bond of Chebyshev length ``1 .. n``.
+    diagonal ones ``(d - sqrt2 a_b)^2 / 2``, over every first-neighbour pair
+    whatever the neighbourhood (a first-neighbour pair that is no bond, as in a
+    ring of order >= 2, is never broken and always counts). ``range = n`` sums the
+    same unweighted term over every bond of the neighbourhood of Chebyshev length
+    ``1 .. n`` (``range = order``: every bond), and over every pair of length
+    ``order < m <= n`` beyond the neighbourhood.
 
     Parameters
     ----------
@@ -67,8 +71,12 @@ def dee(lattice: Lattice, positions, intact=None, *, range: int = 1) -> float:  
         ok = np.all((q >= 0) & (q < shape), axis=1)
         kr = np.flatnonzero(ok)
         qr = np.ravel_multi_index(tuple(q[ok].T), lattice.shape)
-        if intact is not None:
-            keep = intact[kr, slot_of[tuple(o.tolist())]]
+        slot = slot_of.get(tuple(o.tolist()))
+        cheb = int(np.abs(o).max())
+        if slot is None and cheb <= lattice.r and range > 1:
+            continue  # inside the interaction range but no bond (zero weight, or a ring)
+        if intact is not None and slot is not None:
+            keep = intact[kr, slot]
             kr, qr = kr[keep], qr[keep]
         length = float(np.sqrt((o * o).sum()))
         dist = np.sqrt(((x[qr] - x[kr]) ** 2).sum(axis=1))

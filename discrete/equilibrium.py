@@ -1,7 +1,8 @@
 """Direct equilibrium of held leaders (SPEC 2.6): one sparse LU, one solve per coordinate.
 
 Unknowns are the true elements that are not held leaders. Each sits at the
-centroid of its ``(2r+1)^d - 1`` neighbour slots, where a fictitious
+weighted centroid ``sum w_q y_q / sum w_q`` of its neighbour slots (a weighted
+graph Laplacian, ``sum_q w_q (y_q - x_k) = 0``), where a fictitious
 non-leader is replaced by ``x_o(f) + a_b (f - o(f))`` and a broken bond (a
 static defect) by ``x_k + rho_f (q - k)``; held leaders are fixed at the
 position their motion ends at. Leaders that are released at some time are
@@ -45,7 +46,8 @@ def equilibrium(model: Model) -> np.ndarray:
     if model.fracture_active:
         raise ModelError(
             "equilibrium: fracture is active (finite threshold), the limit is not a linear "
-            "fixed point; run simulate(..., until_equilibrium=True) instead"
+            "fixed point; run simulate(..., until_equilibrium=True) instead",
+            key="fracture.threshold",
         )
     lat = model.lattice
     d, ns = lat.dim, lat.n_slots
@@ -60,14 +62,17 @@ def equilibrium(model: Model) -> np.ndarray:
         if not math.isfinite(end):
             raise ModelError(
                 f"equilibrium: leaders[{g}] never stops (motion without an end); give it "
-                "'until' or a path that ends"
+                "'until' or a path that ends",
+                key=f"leaders[{g}]",
             )
         flat = np.atleast_1d(lat.flat(grp.index_array))
         is_lead[flat] = True
         lead_val[flat] = state0[flat] + grp.motion.displacement(np.array([end]))[0]
         held += 1
     if not held:
-        raise ModelError("equilibrium: needs at least one held (never released) leader group")
+        raise ModelError(
+            "equilibrium: needs at least one held (never released) leader group", key="leaders"
+        )
 
     # a fictitious non-leader stands for its owner plus a fixed shift
     eff = np.arange(lat.n_padded)
@@ -92,26 +97,30 @@ def equilibrium(model: Model) -> np.ndarray:
         broken[b.rank_q[ids], ns - 1 - b.slot[ids]] = True
     urank = lat.true_rank[unknown]
 
-    rows, cols = [], []
+    rows, cols, vals = [], [], []
     rhs = np.zeros((n_u, d))
     ar = np.arange(n_u)
+    uniform = lat.uniform_ball  # all weights 1: the plain mean, exactly as unweighted
     for s in range(ns):
+        w = 1.0 if uniform else float(lat.slot_weights[s])
         q = unknown + lat.flat_offsets[s]
         br = broken[urank, s]
         tgt = eff[q]
         lead_t = is_lead[tgt] & ~br
         free_t = ~is_lead[tgt] & ~br
-        rhs[lead_t] += lead_val[tgt[lead_t]] + shift[q[lead_t]]
-        rhs[free_t] += shift[q[free_t]]
+        rhs[lead_t] += w * (lead_val[tgt[lead_t]] + shift[q[lead_t]])
+        rhs[free_t] += w * shift[q[free_t]]
         rows.append(ar[free_t])
         cols.append(uidx[tgt[free_t]])
         rows.append(ar[br])  # crack fictitious element: x_k + rho (q - k)
         cols.append(ar[br])
-        rhs[br] += model.rho * lat.offsets[s].astype(float)
+        vals.append(np.full(int(free_t.sum()) + int(br.sum()), w))
+        rhs[br] += w * model.rho * lat.offsets[s].astype(float)
     rows = np.concatenate(rows)
     cols = np.concatenate(cols)
-    c = coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n_u, n_u))
-    a = (ns * identity(n_u, format="csc") - c.tocsc()).tocsc()
+    total = float(ns) if uniform else lat.weight_sum
+    c = coo_matrix((np.concatenate(vals), (rows, cols)), shape=(n_u, n_u))
+    a = (total * identity(n_u, format="csc") - c.tocsc()).tocsc()
     try:
         lu = splu(a)
     except RuntimeError as e:

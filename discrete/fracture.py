@@ -1,6 +1,7 @@
 """Bonds, the adjacency table and fracture bookkeeping (SPEC 2.4).
 
-A bond is a pair of true elements within Chebyshev index distance ``r``. Each
+A bond is a pair of true elements whose offset is a slot of the neighbourhood
+(for the default ball: within Chebyshev index distance ``r``). Each
 bond is listed once (``slot >= n_slots // 2``, the positive lexicographic half
 of :attr:`Lattice.offsets`); the symmetric per-element table ``J[k, slot]`` of
 the paper is kept alongside for the centroid.
@@ -78,7 +79,7 @@ class Bonds:
         if match.size == 0:
             raise LatticeError(
                 f"{k.tolist()}-{q.tolist()} is not a bond of range {lat.r} (Chebyshev distance "
-                f"must be 1..{lat.r})"
+                f"must be {lat.bond_distances})"
             )
         rk = int(lat.true_rank[lat.flat(k)])
         return int(self.id_table[rk, int(match[0])])
@@ -117,7 +118,7 @@ def defect_bonds(model: Model) -> np.ndarray:
         try:
             b = bonds.bond_id(k, q)
         except LatticeError as e:
-            raise ModelError(f"defects[{n}]: {e}") from None
+            raise ModelError(f"defects[{n}]: {e}", key=f"fracture.defects[{n}]") from None
         if b not in ids:
             ids.append(b)
     return np.asarray(ids, dtype=np.int64)

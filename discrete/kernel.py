@@ -12,7 +12,9 @@ Python for exactly those steps, so no Python runs inside the loop.
 
 Fast path: an element none of whose bonds is broken sums its neighbourhood as
 ``(2r+1)^(d-1)`` contiguous rows of ``2r+1`` values and subtracts itself, the
-same order of additions as ``sweep.c`` (bit-identical results). In 2D both
+same order of additions as ``sweep.c`` (bit-identical results). A weighted
+neighbourhood (a ring, or ball weights that differ) sums ``w_q x_q`` slot by
+slot instead. In 2D both
 coordinates are summed in one pass (the generic path loops over coordinates;
 fusing them is what brings the kernel to the C speed). An element with a broken
 bond takes the slot-by-slot path that substitutes the crack fictitious element
@@ -59,15 +61,23 @@ def _centroid_rows(xs, c, k, row_off, row_len, inv):
 
 
 @njit(cache=True, inline="always")
-def _centroid_slots(xs, c, k, rk, slot_off, slot_vec, intact, is_true, rho, inv):
+def _centroid_slots(xs, c, k, rk, slot_off, slot_w, slot_vec, intact, is_true, rho, inv):
     acc = 0.0
     xk = xs[c, k]
     for s in range(slot_off.size):
         q = k + slot_off[s]
         if intact[s, rk] or not is_true[q]:  # intact bond, or a fictitious neighbour
-            acc += xs[c, q]
+            acc += slot_w[s] * xs[c, q]
         else:  # the crack fictitious element follows k
-            acc += xk + rho * slot_vec[s, c]
+            acc += slot_w[s] * (xk + rho * slot_vec[s, c])
+    return acc * inv
+
+
+@njit(cache=True, inline="always")
+def _centroid_weighted(xs, c, k, slot_off, slot_w, inv):
+    acc = 0.0
+    for s in range(slot_off.size):
+        acc += slot_w[s] * xs[c, k + slot_off[s]]
     return acc * inv
 
 
@@ -76,7 +86,7 @@ def _centroid_slots(xs, c, k, rk, slot_off, slot_vec, intact, is_true, rho, inv)
 @njit(cache=True)
 def _centroids_serial(
     xs, order, lo, hi, tmp, row_off, row_len, inv, use_table, rank, nbroken, intact, is_true,
-    slot_off, slot_vec, rho,
+    slot_off, slot_w, weighted, slot_vec, rho,
 ):  # fmt: skip
     d = xs.shape[0]
     for i in range(lo, hi):
@@ -85,8 +95,11 @@ def _centroids_serial(
             rk = rank[k]
             for c in range(d):
                 tmp[c, i - lo] = _centroid_slots(
-                    xs, c, k, rk, slot_off, slot_vec, intact, is_true, rho, inv
+                    xs, c, k, rk, slot_off, slot_w, slot_vec, intact, is_true, rho, inv
                 )
+        elif weighted:
+            for c in range(d):
+                tmp[c, i - lo] = _centroid_weighted(xs, c, k, slot_off, slot_w, inv)
         elif d == 2:  # both coordinates in one pass
             sx = 0.0
             sy = 0.0
@@ -155,7 +168,10 @@ def _dist2(xs, k, q):
 
 
 @njit(cache=True)
-def dee_state(xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, use_table, a_b):
+def dee_state(
+    xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, use_table, a_b,
+    pair_off, pair_len, is_true,
+):  # fmt: skip
     """DEE (eq. 2) of a padded state over the intact bonds of the slots in the sum.
 
     Parameters
@@ -170,6 +186,10 @@ def dee_state(xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, us
     use_table : bool, False: every true-true bond counts (``intact`` is then the
         bond-existence table)
     a_b : float
+    pair_off : (m,) int64 flat offsets of further pairs that always count (first
+        neighbours that are no slot of the neighbourhood, hence never broken)
+    pair_len : (m,) float64 their index lengths
+    is_true : (n_padded,) uint8
     """
     ns = slot_off.size
     nrows = true_flat.size // n_last
@@ -187,6 +207,19 @@ def dee_state(xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, us
             acc = 0.0
             for j in range(n_last):
                 if intact[s, r0 + j]:
+                    dev = np.sqrt(_dist2(xs, f0 + j, f0 + j + off)) - rest
+                    acc += dev * dev
+            e += acc * w
+    for p in range(pair_off.size):
+        off = pair_off[p]
+        ln = pair_len[p]
+        rest = a_b * ln
+        w = 1.0 / (ln * ln)
+        for row in range(nrows):
+            f0 = true_flat[row * n_last]
+            acc = 0.0
+            for j in range(n_last):
+                if is_true[f0 + j + off]:
                     dev = np.sqrt(_dist2(xs, f0 + j, f0 + j + off)) - rest
                     acc += dev * dev
             e += acc * w
@@ -255,7 +288,8 @@ def run_segment(
     xs, t0, nsteps,
     lead_idx, lead_grp, lead_x0, disp,
     order, fstart,
-    row_off, row_len, slot_off, slot_vec, slot_len, slot_in_sum,
+    row_off, row_len, slot_off, slot_vec, slot_len, slot_in_sum, slot_w, weighted, inv,
+    pair_off, pair_len,
     fict, fict_owner, fict_shift,
     true_flat, n_last, is_true, rank, use_table, check, intact, nbroken, rho, thr, thr2_lo,
     brk_rank, brk_slot, brk_step, brk_energy, nbrk,
@@ -271,11 +305,13 @@ def run_segment(
     group displacement at time ``t0 + i``; ``energy[i]`` receives the DEE of
     ``C^(t0+i)`` for ``i >= 1`` when ``energy.size > 0``; ``traj`` receives the
     true positions of every step that is a multiple of ``every`` (``ntraj[0]``
-    counts them). ``nbroken`` is indexed by flat padded index. Returns
-    ``(status, steps_done, bad_flat_index)``.
+    counts them). ``nbroken`` is indexed by flat padded index. ``slot_w`` are
+    the slot weights and ``inv = 1 / sum w``; with ``weighted`` False every
+    weight is 1 and the row sums of the box serve. ``pair_off``, ``pair_len``: the
+    first-neighbour pairs of the DEE that are no slot (see :func:`dee_state`).
+    Returns ``(status, steps_done, bad_flat_index)``.
     """
     d = xs.shape[0]
-    inv = 1.0 / slot_off.size
     nframes = fstart.size - 1
     want_energy = energy.size > 0
     for i in range(nsteps):
@@ -288,7 +324,7 @@ def run_segment(
         if hi > lo:
             _centroids_serial(
                 xs, order, lo, hi, tmp, row_off, row_len, inv, use_table, rank, nbroken, intact,
-                is_true, slot_off, slot_vec, rho,
+                is_true, slot_off, slot_w, weighted, slot_vec, rho,
             )  # fmt: skip
         for m in range(lead_idx.size):
             k = lead_idx[m]
@@ -318,8 +354,11 @@ def run_segment(
                     rk = rank[k]
                     for c in range(d):
                         tmp[c, ii - lo] = _centroid_slots(
-                            xs, c, k, rk, slot_off, slot_vec, intact, is_true, rho, inv
+                            xs, c, k, rk, slot_off, slot_w, slot_vec, intact, is_true, rho, inv
                         )
+                elif weighted:
+                    for c in range(d):
+                        tmp[c, ii - lo] = _centroid_weighted(xs, c, k, slot_off, slot_w, inv)
                 elif d == 2:
                     sx = 0.0
                     sy = 0.0
@@ -399,8 +438,9 @@ def run_segment(
             )  # fmt: skip
         if want_energy:
             energy[i + 1] = dee_state(
-                xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, use_table, a_b
-            )
+                xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, use_table, a_b,
+                pair_off, pair_len, is_true,
+            )  # fmt: skip
         if every > 0 and t1 % every == 0:
             n = ntraj[0]
             for j in range(true_flat.size):

@@ -12,11 +12,12 @@ Axis 0 is ``x`` (index ``i``), axis 1 is ``y`` (index ``j``): ``X_k = a * k``.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+
+from .stencil import Stencil, check_neighbourhood, ring_weights, slots, stencil_of
 
 __all__ = ["Lattice", "LatticeError", "SIDES"]
 
@@ -48,12 +49,30 @@ class Lattice:
     boundary_distance : float or None
         ``a_b``, the distance at which fictitious elements follow their owner
         and hence the equilibrium lattice step. ``None`` means ``a_b = a``.
+    neighbourhood : ``"ball"`` or ``"ring"``
+        Which slots the centroid reads: every element within Chebyshev
+        distance ``r`` (ball), or only those at distance exactly ``r`` (ring).
+    weights : sequence of r floats or None
+        Ball only: weight ``w_m`` of every slot at Chebyshev distance ``m``; the
+        centroid is the weighted mean ``sum w_q y_q / sum w_q``. A ring of weight
+        0 has no slots and no bonds. ``None`` = all 1.
+
+    Raises
+    ------
+    LatticeError
+        A shape, order, spacing or boundary distance out of range.
+    ModelError
+        A neighbourhood that does not fit or makes an unstable lattice
+        (see :func:`discrete.stencil.check_neighbourhood`); its ``key`` is
+        ``"lattice.neighbourhood"`` or ``"lattice.weights"``.
     """
 
     shape: tuple[int, ...]
     order: int = 1
     spacing: float = 1.0
     boundary_distance: float | None = None
+    neighbourhood: str = "ball"
+    weights: tuple[float, ...] | None = None
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
@@ -76,6 +95,8 @@ class Lattice:
                 f"(got {self.boundary_distance!r})"
             )
         object.__setattr__(self, "boundary_distance", float(ab))
+        w = check_neighbourhood(len(shape), self.order, self.neighbourhood, self.weights)
+        object.__setattr__(self, "weights", w)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -111,16 +132,55 @@ class Lattice:
     def offsets(self) -> np.ndarray:
         """Neighbour slot offsets ``q - k``, ``(nslot, d)`` int64, lexicographic.
 
-        The order is antisymmetric: ``offsets[nslot - 1 - s] == -offsets[s]``, so
-        the slot of the reverse bond is :meth:`opposite`.
+        Every offset of Chebyshev length ``1 .. r`` whose ring has a non-zero
+        weight (for a ring: length ``r`` only). The order is antisymmetric:
+        ``offsets[nslot - 1 - s] == -offsets[s]``, so the slot of the reverse
+        bond is :meth:`opposite`.
         """
-        rng = range(-self.r, self.r + 1)
-        offs = [o for o in itertools.product(rng, repeat=self.dim) if any(o)]
-        return np.array(offs, dtype=np.int64).reshape(-1, self.dim)
+        return slots(self.dim, self.r, self.neighbourhood, self.weights)[0]
+
+    @cached_property
+    def slot_weights(self) -> np.ndarray:
+        """Weight ``w_q`` of each slot, ``(nslot,)`` float64 (all 1 by default)."""
+        return slots(self.dim, self.r, self.neighbourhood, self.weights)[1]
+
+    def slots(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(offsets, slot_weights)``: the centroid is ``sum w_q y_q / sum w_q`` over them."""
+        return self.offsets, self.slot_weights
+
+    @property
+    def ring_weights(self) -> tuple[float, ...]:
+        """Weight ``w_m`` of each Chebyshev ring ``m = 1 .. r`` (0 for a ring's inner rings)."""
+        return ring_weights(self.r, self.neighbourhood, self.weights)
+
+    @property
+    def bond_distances(self) -> str:
+        """The Chebyshev lengths of the slots in words: ``"1..3"``, ``"2"``, ``"1 or 3"``."""
+        rings = [m + 1 for m, w in enumerate(self.ring_weights) if w != 0.0]
+        if len(rings) > 1 and rings == list(range(rings[0], rings[-1] + 1)):
+            return f"{rings[0]}..{rings[-1]}"
+        return " or ".join(map(str, rings))
+
+    @property
+    def weight_sum(self) -> float:
+        """``sum_q w_q`` over the slots."""
+        return float(self.slot_weights.sum())
+
+    @property
+    def uniform_ball(self) -> bool:
+        """Every slot of the ball, all of the same weight: the centroid is the plain mean
+        of the ``(2r+1)^d - 1`` neighbours (the box sum minus the element itself)."""
+        w = self.slot_weights
+        return self.n_slots == (2 * self.r + 1) ** self.dim - 1 and bool(np.all(w == w[0]))
+
+    @property
+    def stencil(self) -> Stencil:
+        """Moments, continuum-limit coefficients and stability of the neighbourhood."""
+        return stencil_of(self.dim, self.r, self.neighbourhood, self.weights)
 
     @property
     def n_slots(self) -> int:
-        return (2 * self.r + 1) ** self.dim - 1
+        return int(self.offsets.shape[0])
 
     def opposite(self, slot: int | np.ndarray) -> int | np.ndarray:
         return self.n_slots - 1 - slot
@@ -275,6 +335,9 @@ class Lattice:
     @cached_property
     def bond_slots(self) -> tuple[np.ndarray, np.ndarray]:
         """Every true-true bond once: ``(rank_k, slot)`` with ``slot >= nslot // 2``.
+
+        A bond is a pair of true elements whose offset is a slot (a ring of
+        weight 0, or the inside of a ring neighbourhood, carries no bonds).
 
         Returns
         -------

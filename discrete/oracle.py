@@ -23,6 +23,16 @@ def _offsets(r: int, d: int) -> list[tuple[int, ...]]:
     return [o for o in itertools.product(range(-r, r + 1), repeat=d) if any(o)]
 
 
+def _weighted_offsets(r: int, d: int, ring_w: tuple[float, ...]) -> list[tuple[tuple, float]]:
+    """``(offset, weight)`` of every slot: ring ``max |o|`` weighs ``ring_w[m - 1]``, 0 = absent."""
+    out = []
+    for o in _offsets(r, d):
+        w = ring_w[max(abs(c) for c in o) - 1]
+        if w != 0.0:
+            out.append((o, float(w)))
+    return out
+
+
 class _Scene:
     def __init__(self, model: Model):
         lat = model.lattice
@@ -32,7 +42,9 @@ class _Scene:
         self.r = lat.r
         self.a_b = lat.a_b
         self.rho = model.rho
-        self.offsets = _offsets(self.r, self.d)
+        self.weighted = _weighted_offsets(self.r, self.d, lat.ring_weights)
+        self.offsets = [o for o, _ in self.weighted]
+        self.weight_sum = sum(w for _, w in self.weighted)
         self.true_idx = np.array(list(itertools.product(*[range(n) for n in lat.shape])))
         pad = [range(-self.r, n + self.r) for n in lat.shape]
         every = np.array(list(itertools.product(*pad)))
@@ -74,18 +86,18 @@ class _Scene:
         self._follow(self.fict_idx)
 
     def centroids(self, ks: np.ndarray) -> np.ndarray:
-        """Centroid of each element of ``ks`` ``(m, d)`` in the current array, ``(m, d)``."""
+        """Weighted centroid of each element of ``ks`` ``(m, d)`` in the current array."""
         acc = np.zeros((len(ks), self.d))
         xk = self.x[self._at(ks)]
-        for o in self.offsets:
+        for o, w in self.weighted:
             q = ks + np.array(o)
             val = self.x[self._at(q)].copy()
             q_true = np.all((q >= 0) & (q < self.shape), axis=1)
             cut = np.zeros(len(ks), dtype=bool)
             cut[q_true] = self.broken[o][tuple(ks[q_true].T)]
             val[cut] = xk[cut] + self.rho * np.array(o, dtype=float)
-            acc += val
-        return acc / len(self.offsets)
+            acc += w * val
+        return acc / self.weight_sum
 
     def prescribed(self, t1: int) -> list[int]:
         leaders = self.model.leaders

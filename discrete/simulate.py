@@ -9,6 +9,7 @@ in numpy.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import time
@@ -93,20 +94,24 @@ class Result:
 def _check_args(steps, until_equilibrium, tol, max_steps, record, every) -> tuple[int, bool]:
     unknown = [r for r in record if r not in RECORDS]
     if unknown:
-        raise ModelError(f"record: unknown entries {unknown}; pick from {list(RECORDS)}")
+        raise ModelError(
+            f"record: unknown entries {unknown}; pick from {list(RECORDS)}", key="run.record"
+        )
     if isinstance(every, bool) or int(every) != every or every < 1:
-        raise ModelError(f"every must be an integer >= 1 (got {every!r})")
+        raise ModelError(f"every must be an integer >= 1 (got {every!r})", key="run.every")
     if until_equilibrium:
         if not (tol >= 0) or not math.isfinite(tol):
-            raise ModelError(f"tol must be a finite number >= 0 (got {tol!r})")
+            raise ModelError(f"tol must be a finite number >= 0 (got {tol!r})", key="run.tol")
         cap = max_steps if steps is None else steps
         if isinstance(cap, bool) or int(cap) != cap or cap < 0:
-            raise ModelError(f"max_steps must be an integer >= 0 (got {cap!r})")
+            raise ModelError(
+                f"max_steps must be an integer >= 0 (got {cap!r})", key="run.max_steps"
+            )
         return int(cap), True
     if steps is None:
-        raise ModelError("give steps=N or until_equilibrium=True")
+        raise ModelError("give steps=N or until_equilibrium=True", key="run.steps")
     if isinstance(steps, bool) or int(steps) != steps or steps < 0:
-        raise ModelError(f"steps must be an integer >= 0 (got {steps!r})")
+        raise ModelError(f"steps must be an integer >= 0 (got {steps!r})", key="run.steps")
     return int(steps), False
 
 
@@ -149,6 +154,22 @@ class _Fracture:
         self.brk_step = np.zeros(cap, dtype=np.int64)
         self.brk_energy = np.zeros(cap, dtype=np.float64)
         self.nbrk = np.zeros(1, dtype=np.int64)
+
+
+def _unslotted_first_neighbours(lat) -> tuple[np.ndarray, np.ndarray]:
+    """First-neighbour offsets (positive half) that are no slot: the DEE counts them always.
+
+    Eq. (2) sums over Chebyshev-1 pairs whatever the neighbourhood; in a ring of
+    order >= 2 (or a ball whose first ring weighs 0) those pairs are no bonds.
+    Returns their flat offsets ``(m,)`` int64 and index lengths ``(m,)`` float64.
+    """
+    slot_set = {tuple(o) for o in lat.offsets.tolist()}
+    zero = (0,) * lat.dim
+    pairs = [
+        o for o in itertools.product((-1, 0, 1), repeat=lat.dim) if o > zero and o not in slot_set
+    ]
+    off = np.array(pairs, dtype=np.int64).reshape(-1, lat.dim)
+    return (off @ lat.strides).astype(np.int64), np.sqrt((off**2).sum(axis=1)).astype(float)
 
 
 _WARM = False
@@ -230,15 +251,19 @@ def simulate(
     xs = np.ascontiguousarray(state0.T)  # (d, n_padded)
     fr = _Fracture(model, want_energy)
     n_last = int(lat.shape[-1])
-    # neighbourhood rows for the fast path: (2r+1)^(d-1) runs of 2r+1 along the last axis
+    # box rows for the fast path: (2r+1)^(d-1) runs of 2r+1 along the last axis
     r = lat.r
-    row_offs = lat.offsets[lat.offsets[:, -1] == -r]  # includes (0, .., 0, -r)
-    row_off = (row_offs @ lat.strides).astype(np.int64)
+    box = np.array(list(itertools.product(range(-r, r + 1), repeat=d)), dtype=np.int64)
+    row_off = (box[box[:, -1] == -r] @ lat.strides).astype(np.int64)
     row_len = 2 * r + 1
     slot_off = lat.flat_offsets.astype(np.int64)
     slot_vec = lat.offsets.astype(np.float64)
     slot_len = lat.slot_length.astype(np.float64)
     slot_in_sum = (lat.slot_chebyshev == 1).astype(np.uint8)  # eq. (2): first neighbours
+    pair_off, pair_len = _unslotted_first_neighbours(lat)
+    weighted = not lat.uniform_ball
+    slot_w = lat.slot_weights.astype(np.float64) if weighted else np.ones(lat.n_slots)
+    inv = 1.0 / (float(slot_w.sum()) if weighted else lat.n_slots)
     is_true = lat.padded_is_true.astype(np.uint8)
     rank = lat.true_rank.astype(np.int64)
     true_flat = lat.true_flat.astype(np.int64)
@@ -261,7 +286,7 @@ def simulate(
     if want_energy:
         energy[0] = _k.dee_state(
             xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, fr.intact, fr.use_table,
-            lat.a_b,
+            lat.a_b, pair_off, pair_len, is_true,
         )  # fmt: skip
     traj_list = [x0.reshape(1, -1, d).copy()] if want_traj else []
     traj_steps = [0] if want_traj else []
@@ -308,7 +333,8 @@ def simulate(
             ntraj = np.zeros(1, dtype=np.int64)
             args = (
                 xs, t, n, lead_flat, lead_grp, lead_x0, disp, seg.order, seg.fstart,
-                row_off, row_len, slot_off, slot_vec, slot_len, slot_in_sum, fict, fowner, fshift,
+                row_off, row_len, slot_off, slot_vec, slot_len, slot_in_sum, slot_w, weighted, inv,
+                pair_off, pair_len, fict, fowner, fshift,
                 true_flat, n_last, is_true, rank, fr.use_table, fr.check, fr.intact, fr.nbroken,
                 fr.rho, fr.thr, fr.thr2_lo, fr.brk_rank, fr.brk_slot, fr.brk_step, fr.brk_energy,
                 fr.nbrk,
