@@ -44,7 +44,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache, reduce
+from functools import cached_property, lru_cache, reduce
 
 import numpy as np
 
@@ -219,32 +219,45 @@ def _moments(offsets: np.ndarray, w: np.ndarray) -> tuple[float, float, float, f
     return total, s2, s4, s22
 
 
-def _ratio_min(axes: list[np.ndarray], c: np.ndarray, s2: float):
-    """Minimum of ``sigma / |theta|^2`` on a tensor grid (limit ``S2/2`` at 0) and where."""
+def _ratio_grid(axes: list[np.ndarray], c: np.ndarray, s2: float) -> np.ndarray:
+    """``sigma / |theta|^2`` on a tensor grid, with its limit ``S2 / 2`` at ``theta = 0``."""
     sig = _symbol_axes(axes, c)
     n2 = reduce(np.add.outer, [t * t for t in axes])
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(n2 > 0, sig / np.where(n2 > 0, n2, 1.0), 0.5 * s2)
+        return np.where(n2 > 0, sig / np.where(n2 > 0, n2, 1.0), 0.5 * s2)
+
+
+def _grid_min(axes: list[np.ndarray], ratio: np.ndarray) -> tuple[float, np.ndarray]:
     i = np.unravel_index(int(np.argmin(ratio)), ratio.shape)
     return float(ratio[i]), np.array([axes[a][i[a]] for a in range(len(axes))])
 
 
-def _symbol_min_weights(d: int, w: tuple[float, ...]) -> tuple[float, tuple[float, ...]]:
-    r = len(w)
-    c = box_coefficients(w, r)
-    offs, sw = slots(d, r, "ball", w)
-    s2 = _moments(offs, sw)[1]
+def _coarse_axes(d: int) -> list[np.ndarray]:
     # sigma is even in each theta_a: [0, pi]^d covers the whole zone
-    n = _GRID.get(d, 41)
-    grid = np.linspace(0.0, math.pi, n)
-    best, at = _ratio_min([grid] * d, c, s2)
-    h = grid[1] - grid[0]
-    for _ in range(6):  # local refinement: a finer tensor grid around the best point
-        axes = [np.clip(np.linspace(x - h, x + h, 41), 0.0, math.pi) for x in at]
-        val, where = _ratio_min(axes, c, s2)
+    return [np.linspace(0.0, math.pi, _GRID.get(d, 41))] * d
+
+
+def _refine(c: np.ndarray, s2: float, best: float, at: np.ndarray, h: float):
+    """Local refinement: ever finer tensor grids around the best point, down to ~1e-10."""
+    d = at.size
+    n = 41 if d <= 2 else 13
+    while h > 1e-10:
+        axes = [np.clip(np.linspace(x - h, x + h, n), 0.0, math.pi) for x in at]
+        val, where = _grid_min(axes, _ratio_grid(axes, c, s2))
         if val < best:
             best, at = val, where
-        h /= 20.0
+        h *= 2.0 / (n - 1)
+    return best, at
+
+
+def _symbol_min_weights(d: int, w: tuple[float, ...], coarse: np.ndarray | None = None):
+    """Minimum of ``sigma / |theta|^2`` for per-ring weights ``w`` (``coarse``: its grid values)."""
+    c = box_coefficients(w, len(w))
+    s2 = _moments(*slots(d, len(w), "ball", w))[1]
+    axes = _coarse_axes(d)
+    if coarse is None:
+        coarse = _ratio_grid(axes, c, s2)
+    best, at = _refine(c, s2, *_grid_min(axes, coarse), axes[0][1] - axes[0][0])
     return best, tuple(float(x) for x in at)
 
 
@@ -271,8 +284,11 @@ def symbol_minimum(
     return _symbol_min_cached(int(d), ring_weights(r, neighbourhood, weights))
 
 
-def _problem(d: int, w: tuple[float, ...]) -> str | None:
-    """Why per-ring weights ``w`` make an unstable lattice, or ``None`` if stable."""
+def _problem(d: int, w: tuple[float, ...], coarse: np.ndarray | None = None) -> str | None:
+    """Why per-ring weights ``w`` make an unstable lattice, or ``None`` if stable.
+
+    ``coarse``: the ratio ``sigma / |theta|^2`` on the coarse grid, if known.
+    """
     offs, sw = slots(d, len(w), "ball", w)
     total, s2, _, _ = _moments(offs, sw)
     scale = float(np.abs(sw).sum()) if sw.size else 0.0
@@ -280,7 +296,10 @@ def _problem(d: int, w: tuple[float, ...]) -> str | None:
         return f"the slot weights sum to {total:.6g} (must be > 0)"
     if not s2 > 1e-12 * scale:
         return f"S2 = sum w q_x^2 = {s2:.6g} (must be > 0: long waves would not relax)"
-    value, at = symbol_minimum(d, len(w), "ball", w)
+    if coarse is None:
+        value, at = symbol_minimum(d, len(w), "ball", w)
+    else:
+        value, at = _symbol_min_weights(d, w, coarse)
     if not value > 1e-12 * scale:
         where = ", ".join(f"{x:.4g}" for x in at)
         return (
@@ -293,29 +312,44 @@ def _problem(d: int, w: tuple[float, ...]) -> str | None:
 def outer_weight_bound(d: int, inner: Sequence[float]) -> float | None:
     """Most negative stable weight of the outer ring, the inner rings held at ``inner``.
 
-    Bisection on the stability test (sum, ``S2`` and the symbol minimum) for
-    ``w_r`` in ``(lo, 0]``: the lattice is stable exactly for ``w_r`` above the
-    returned value. ``None`` when ``w_r = 0`` is itself unstable (no negative
-    outer weight helps) or there are no inner rings (``r = 1``).
+    Bisection on the stability test (sum, ``S2`` and the symbol minimum on the
+    grid, refined locally) for ``w_r`` in ``(lo, 0]``: the lattice is stable
+    exactly for ``w_r`` above the returned value. The symbol is linear in
+    ``w_r``, so its grid values are computed once for the inner rings and once
+    for the outer ring. ``None`` when ``w_r = 0`` is itself unstable (no
+    negative outer weight helps) or there are no inner rings (``r = 1``).
     """
-    inner = tuple(float(x) for x in inner)
-    if not inner or _problem(d, inner + (0.0,)) is not None:
+    return _outer_bound(int(d), tuple(float(x) for x in inner))
+
+
+@lru_cache(maxsize=256)
+def _outer_bound(d: int, inner: tuple[float, ...]) -> float | None:
+    r = len(inner) + 1
+    if r == 1 or _problem(d, inner + (0.0,)) is not None:
         return None
+    axes = _coarse_axes(d)
+    parts = []
+    for w in (inner + (0.0,), (0.0,) * (r - 1) + (1.0,)):
+        s2 = _moments(*slots(d, r, "ball", w))[1]
+        parts.append(_ratio_grid(axes, box_coefficients(w, r), s2))
+
+    def unstable(x: float) -> bool:
+        return _problem(d, inner + (x,), parts[0] + x * parts[1]) is not None
+
     lo = -1.0
-    while _problem(d, inner + (lo,)) is None:
+    while not unstable(lo):
         lo *= 2.0
         if lo < -1e12:  # pragma: no cover - the sum of weights turns negative long before
             return None
     hi = 0.0
-    for _ in range(200):
+    while True:
         mid = 0.5 * (lo + hi)
         if mid in (lo, hi):
-            break
-        if _problem(d, inner + (mid,)) is None:
-            hi = mid
-        else:
+            return hi
+        if unstable(mid):
             lo = mid
-    return hi
+        else:
+            hi = mid
 
 
 def _bound_message(d: int, r: int, w: tuple[float, ...]) -> str:
@@ -400,10 +434,27 @@ class Stencil:
     c1: float
     c2: float
     diffusivity: float
-    symbol_min: float
-    symbol_argmin: tuple[float, ...]
-    problem: str | None
-    outer_bound: float | None
+
+    # the symbol scans cost a grid search each: computed when first asked for
+    @cached_property
+    def _minimum(self) -> tuple[float, tuple[float, ...]]:
+        return symbol_minimum(self.dim, self.order, "ball", self.weights)
+
+    @property
+    def symbol_min(self) -> float:
+        return self._minimum[0]
+
+    @property
+    def symbol_argmin(self) -> tuple[float, ...]:
+        return self._minimum[1]
+
+    @cached_property
+    def problem(self) -> str | None:
+        return _problem(self.dim, self.weights)
+
+    @cached_property
+    def outer_bound(self) -> float | None:
+        return outer_weight_bound(self.dim, self.weights[:-1]) if self.order >= 2 else None
 
     @property
     def stable(self) -> bool:
@@ -453,7 +504,6 @@ def _stencil_cached(d: int, r: int, neighbourhood: str, weights) -> Stencil:
     c1 = -s22 / (4.0 * s2) if s2 != 0 else math.nan
     c2 = -(s4 - 3.0 * s22) / (12.0 * s2) if s2 != 0 else math.nan
     diff = s2 / (2.0 * total) if total != 0 else math.nan
-    smin, at = symbol_minimum(d, r, "ball", w)
     return Stencil(
         dim=d,
         order=r,
@@ -468,10 +518,6 @@ def _stencil_cached(d: int, r: int, neighbourhood: str, weights) -> Stencil:
         c1=c1,
         c2=c2,
         diffusivity=diff,
-        symbol_min=smin,
-        symbol_argmin=at,
-        problem=_problem(d, w),
-        outer_bound=outer_weight_bound(d, w[:-1]) if r >= 2 else None,
     )
 
 
