@@ -85,8 +85,11 @@ def initial_positions(lattice: Lattice, initial: Initial) -> np.ndarray:
     if initial.kind == "random":
         rng = np.random.default_rng(initial.seed)
         shape = (*lattice.shape, lattice.dim)
-        x = X + rng.uniform(-initial.amplitude, initial.amplitude, shape)
-        return _finite(x, "random", "initial.amplitude")
+        try:
+            x = X + rng.uniform(-initial.amplitude, initial.amplitude, shape)
+        except OverflowError:  # numpy refuses a range wider than the largest float
+            x = np.full(shape, np.inf)
+        return _finite(x, "random (amplitude too large)", "initial.amplitude")
     if initial.kind == "spectral":
         u = spectral_field(
             lattice.shape, initial.exponent, initial.amplitude, initial.seed, lattice.spacing
