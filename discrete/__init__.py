@@ -7,7 +7,7 @@ matplotlib).
 from __future__ import annotations
 
 from .energy import bond_energies, dee
-from .equilibrium import equilibrium
+from .equilibrium import centroids, equilibrium
 from .fracture import components
 from .lattice import Lattice, LatticeError
 from .leaders import LeaderGroup, MotionError, Path, Still, Velocity
@@ -28,6 +28,7 @@ __all__ = [
     "Result",
     "simulate",
     "equilibrium",
+    "centroids",
     "dee",
     "bond_energies",
     "components",

@@ -18,7 +18,38 @@ import numpy as np
 from .fracture import bonds_of, defect_bonds
 from .model import Model, ModelError
 
-__all__ = ["equilibrium"]
+__all__ = ["equilibrium", "centroids"]
+
+
+def centroids(model: Model, state: np.ndarray, intact: np.ndarray | None = None) -> np.ndarray:
+    """Weighted centroid ``sum w_q y_q / sum w_q`` of every true element in a padded state.
+
+    Parameters
+    ----------
+    model : Model
+    state : (n_padded, d) float64
+        Padded positions, fictitious elements included (as ``Result.state``).
+    intact : (n_true, n_slots) bool, optional
+        Bond table (as ``Result.intact``); the slot of a broken bond contributes
+        the crack fictitious element ``x_k + rho_f (q - k)``. ``None``: all intact.
+
+    Returns
+    -------
+    (n_true, d) float64
+        In C order of the true elements; at a fixed point of the time step every
+        element that is not prescribed sits exactly there.
+    """
+    lat = model.lattice
+    x = np.asarray(state, dtype=float)
+    k = lat.true_flat
+    nb = x[k[:, None] + lat.flat_offsets[None, :]]  # (n_true, n_slots, d)
+    if intact is not None:
+        q_true = lat.padded_is_true[k[:, None] + lat.flat_offsets[None, :]]
+        broken = q_true & ~np.asarray(intact, dtype=bool)
+        crack = x[k][:, None, :] + model.rho * lat.offsets[None, :, :]
+        nb = np.where(broken[..., None], crack, nb)
+    w = lat.slot_weights
+    return np.einsum("s,ksc->kc", w, nb) / w.sum()
 
 
 def equilibrium(model: Model) -> np.ndarray:

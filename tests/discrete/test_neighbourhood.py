@@ -25,6 +25,7 @@ from discrete import (
     Path,
     Still,
     Velocity,
+    centroids,
     dee,
     equilibrium,
     simulate,
@@ -410,3 +411,21 @@ def test_dee_of_a_ring_counts_first_neighbours_always():
                 ln = float(np.linalg.norm(o))
                 ring_only += (np.linalg.norm(x[tuple(qq)] - x[tuple(kk)]) - ln) ** 2 / ln**2
     assert dee(lat, x, range=2) == pytest.approx(ring_only, rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", [1, 4, 7, 11])
+def test_centroids_of_a_state_match_the_literal_centroid(seed):
+    """The equilibrium-residual helper weighs the slots and substitutes broken bonds."""
+    m = scene(seed)
+    res = simulate(m, steps=STEPS)
+    lit = Literal(m)
+    lat = m.lattice
+    for idx, flat in zip(
+        map(tuple, lat.unflat(np.arange(lat.n_padded)).tolist()), range(lat.n_padded), strict=True
+    ):
+        lit.x[idx] = [float(v) for v in res.state[flat]]
+    for k, q in res.broken:
+        lit.broken.add(frozenset((tuple(int(c) for c in k), tuple(int(c) for c in q))))
+    got = centroids(m, res.state, res.intact)
+    want = np.array([lit.centroid(k) for k in lit.true])
+    np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13 * np.abs(want).max())
