@@ -7,12 +7,14 @@ matplotlib).
 from __future__ import annotations
 
 from .energy import bond_energies, dee
-from .equilibrium import equilibrium
+from .equilibrium import centroids, equilibrium
 from .fracture import components
 from .lattice import Lattice, LatticeError
 from .leaders import LeaderGroup, MotionError, Path, Still, Velocity
 from .model import Fracture, Initial, Model, ModelError
 from .simulate import NumericalError, Result, simulate
+from .spectral import spectral_field
+from .stencil import Stencil, box_coefficients, stencil_of
 
 __all__ = [
     "Lattice",
@@ -26,9 +28,14 @@ __all__ = [
     "Result",
     "simulate",
     "equilibrium",
+    "centroids",
     "dee",
     "bond_energies",
     "components",
+    "Stencil",
+    "stencil_of",
+    "box_coefficients",
+    "spectral_field",
     "NumericalError",
     "ModelError",
     "LatticeError",
