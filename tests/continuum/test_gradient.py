@@ -15,8 +15,8 @@ from skfem import Basis, BilinearForm, ElementTriArgyris, ElementVector, MeshTri
 from skfem.helpers import ddot, sym_grad, trace
 
 from continuum._argyris import MeshBoundArgyris
+from continuum._gradient_mesh import new_basis
 from continuum.gradient import (
-    _new_basis,
     gradient_stiffness,
     mindlin_matrix,
     one_length_constants,
@@ -165,7 +165,7 @@ def test_fast_stiffness_equals_skfem_bilinear_form():
     mesh = tensor_mesh(Rectangle(-0.5, 0.5, -0.4, 0.4), 4)
     mat = Material(young=2.0, poisson=0.3, length=0.2)
     lam, mu = mat.lame()
-    K, _ = gradient_stiffness(_new_basis(mesh, 8), mat)
+    K, _ = gradient_stiffness(new_basis(mesh, 8), mat)
     Kref = reference_form(lam, mu, mat.length).assemble(
         Basis(mesh, ElementVector(ElementTriArgyris()), intorder=8)
     )
@@ -192,7 +192,7 @@ def test_form_ii_invariants_and_one_length_mapping():
     mesh = tensor_mesh(Rectangle(-0.5, 0.5, -0.5, 0.5), 3)
     mat = Material(young=1.0, poisson=0.2, length=0.3)
     lam, mu = mat.lame()
-    basis = _new_basis(mesh, 8)
+    basis = new_basis(mesh, 8)
     K1, _ = gradient_stiffness(basis, mat)
     K2, _ = gradient_stiffness(basis, mat, mindlin=one_length_constants(lam, mu, mat.length))
     assert abs(K1 - K2).max() < 1e-12 * abs(K1).max()
@@ -253,7 +253,7 @@ def test_trap_a_reused_element_gives_wrong_stiffness_and_ours_refuses():
     s_b_alone = solve_gradient(prob, mat, mesh=mesh_b)
     assert s_a.basis.elem.elem is not s_b.basis.elem.elem
     assert np.array_equal(s_b.u, s_b_alone.u)
-    K_ours, _ = gradient_stiffness(_new_basis(mesh_b, 8), mat)
+    K_ours, _ = gradient_stiffness(new_basis(mesh_b, 8), mat)
     assert abs(K_ours - K_fresh).max() < 1e-10 * abs(K_fresh).max()
 
 

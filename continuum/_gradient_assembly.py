@@ -1,0 +1,163 @@
+"""Stiffness assembly of the strain-gradient model on vector Argyris elements.
+
+The local part and the one-length gradient part are Lamé energies of ``u`` and
+of each ``d_k u``, assembled as one batched product (:func:`lame_blocks`);
+Mindlin's form II contracts the full strain gradient ``k_ijk`` with
+:func:`~continuum._mindlin.mindlin_matrix`.  Quadrature ``intorder=8``
+integrates the degree-8 integrand ``grad u . grad v`` of quintic elements
+exactly on straight triangles.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from ._mindlin import check_mindlin, kappa_index, mindlin_matrix
+from .problem import Material
+
+__all__ = ["gradient_stiffness", "lame_blocks"]
+
+#: triangles per assembly chunk (bounds the memory of the basis tables)
+_CHUNK = 2048
+
+
+def lame_blocks(G: np.ndarray, dx: np.ndarray, lam: float, mu: float) -> np.ndarray:
+    """Local matrices of ``int sig(w):e(w')`` for ``w = phi_a e_c`` with gradients ``G``.
+
+    ``G`` is ``(nel, nq, 21, 2)`` (gradient of the scalar field that plays
+    the role of ``phi_a``), ``dx`` ``(nel, nq)``.  Several fields are summed
+    by stacking them along the quadrature axis.  Returns ``(nel, 42, 42)`` in
+    the interleaved vector order ``2 a + c``.
+    """
+    nel, nq, nb, _ = G.shape
+    right = G.transpose(0, 1, 3, 2).reshape(nel, nq, 2 * nb)  # column d * nb + b
+    left = (right * dx[:, :, None]).transpose(0, 2, 1)
+    A = np.matmul(left, right).reshape(nel, 2, nb, 2, nb)  # A[e, c, a, d, b]
+    K = lam * A + mu * A.transpose(0, 3, 2, 1, 4)
+    trace = mu * (A[:, 0, :, 0, :] + A[:, 1, :, 1, :])
+    K[:, 0, :, 0, :] += trace
+    K[:, 1, :, 1, :] += trace
+    # (e, c, a, d, b) -> (e, a, c, b, d): interleaved 2 a + c
+    return K.transpose(0, 2, 1, 4, 3).reshape(nel, 2 * nb, 2 * nb)
+
+
+def _kappa(tab: np.ndarray) -> np.ndarray:
+    """Strain gradient ``k_ijk`` of every vector basis function, ``(nel, nqp, 42, 8)``."""
+    H = np.empty((2, 2, *tab.shape[1:]))
+    H[0, 0], H[0, 1], H[1, 0], H[1, 1] = tab[3], tab[4], tab[4], tab[5]
+    nel, nqp, nb = tab.shape[1:]
+    kap = np.zeros((nel, nqp, nb, 2, 8))  # scalar a, component c, kappa index
+    for i in range(2):
+        for j in range(2):
+            for k in range(2):
+                m = kappa_index(i, j, k)
+                # k_ijk(phi e_c) = 1/2 (d_i d_j phi delta_kc + d_i d_k phi delta_jc)
+                kap[:, :, :, k, m] += 0.5 * H[i, j]
+                kap[:, :, :, j, m] += 0.5 * H[i, k]
+    return kap.reshape(nel, nqp, 2 * nb, 8)
+
+
+def _local_matrices(
+    tab: np.ndarray, dx: np.ndarray, lam: float, mu: float, length: float, mindlin: Any
+) -> np.ndarray:
+    """Local stiffness ``(nel, 42, 42)`` from basis tables ``(6, nel, nqp, 21)``."""
+    G = np.stack((tab[1], tab[2]), axis=-1)
+    if mindlin is None:
+        if length > 0:
+            # grad part = l^2 sum_k [Lamé energy of d_k u]; d_k(phi) has gradient hess[:, k];
+            # the three fields are summed by stacking them as extra quadrature points
+            G0 = np.stack((tab[3], tab[4]), axis=-1)
+            G1 = np.stack((tab[4], tab[5]), axis=-1)
+            G = np.concatenate((G, G0, G1), axis=1)
+            dx = np.concatenate((dx, length**2 * dx, length**2 * dx), axis=1)
+        return lame_blocks(G, dx, lam, mu)
+    K = lame_blocks(G, dx, lam, mu)
+    D2 = 2.0 * mindlin_matrix(mindlin)
+    kap = _kappa(tab) * np.sqrt(dx)[:, :, None, None]
+    nel, nqp, nv, _ = kap.shape
+    left = (kap @ D2).transpose(0, 2, 1, 3).reshape(nel, nv, nqp * 8)
+    right = kap.transpose(0, 2, 1, 3).reshape(nel, nv, nqp * 8)
+    K += np.matmul(left, right.transpose(0, 2, 1))
+    return K
+
+
+def _local_load(tab: np.ndarray, dx: np.ndarray, fvals: np.ndarray) -> np.ndarray:
+    """Local load ``(nel, 42)`` of body force values ``fvals`` ``(2, nel, nqp)``."""
+    nel, _, nb = tab.shape[1:]
+    out = np.empty((nel, 2 * nb))
+    for c in range(2):
+        out[:, c::2] = np.einsum("eqa,eq->ea", tab[0], fvals[c] * dx)
+    return out
+
+
+def gradient_stiffness(
+    basis: Any,
+    material: Material,
+    *,
+    length: float | None = None,
+    mindlin: tuple[float, ...] | None = None,
+    body_force: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    intorder: int = 8,
+) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Stiffness matrix and load vector of the gradient model on ``basis``'s mesh.
+
+    The coordinates are those of the mesh (no mapping is applied here).
+
+    Parameters
+    ----------
+    basis : skfem.CellBasis
+        ``ElementVector(MeshBoundArgyris())`` basis (its DOF numbering is used;
+        its own quadrature is not).
+    material : Material
+        ``lame()`` gives the local part.
+    length : float, optional
+        ``l`` in mesh units (default ``material.length``).
+    mindlin : 5 floats, optional
+        Form II constants in mesh units (default ``material.mindlin``).
+    body_force : callable, optional
+        ``f(x, y) -> (2, *x.shape)`` force per unit area, mesh units.
+    intorder : int
+        Quadrature order (8 is exact for the stiffness).
+
+    Returns
+    -------
+    K : (N, N) scipy.sparse.csr_matrix
+    f : (N,) float64
+    """
+    from skfem.quadrature import get_quadrature
+
+    lam, mu = material.lame()
+    length = material.length if length is None else length
+    mindlin = material.mindlin if mindlin is None else mindlin
+    if mindlin is not None:
+        check_mindlin(tuple(mindlin))
+    elem = basis.elem.elem
+    mapping = basis.mapping
+    X, W = get_quadrature(elem.refdom, intorder)
+    nel = basis.mesh.t.shape[1]
+    dofs = basis.element_dofs  # (42, nel), interleaved 2 a + c like lame_blocks
+    rows, cols, vals = [], [], []
+    f = np.zeros(basis.N)
+    for start in range(0, nel, _CHUNK):
+        tind = np.arange(start, min(nel, start + _CHUNK))
+        tab = elem.tables(mapping, X, tind)
+        dx = np.abs(mapping.detDF(X, tind=tind)) * W[None, :]
+        Ke = _local_matrices(tab, dx, lam, mu, length, mindlin)
+        d = dofs[:, tind]
+        rows.append(np.repeat(d.T, d.shape[0], axis=1).ravel())
+        cols.append(np.tile(d.T, (1, d.shape[0])).ravel())
+        vals.append(Ke.ravel())
+        if body_force is not None:
+            x = mapping.F(X, tind=tind)
+            fvals = np.asarray(body_force(x[0], x[1]), dtype=float)
+            fe = _local_load(tab, dx, fvals)
+            np.add.at(f, d.T.ravel(), fe.ravel())
+    K = sp.coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(basis.N, basis.N),
+    ).tocsr()
+    return K, f
