@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .mesh import patch_box
 from .problem import ContinuumError, EdgeLoad, PatchLoad, PointLoad, Problem
 
 __all__ = ["gradient_dirichlet"]
@@ -93,11 +94,7 @@ def gradient_dirichlet(
     for who, load in enumerate(problem.loads):
         g = np.asarray(load.displacement, dtype=float) / scale
         if isinstance(load, PatchLoad):
-            cx, cy = load.centre
-            w = load.half_width
-            box = (max(cx - w, d.x0), min(cx + w, d.x1), max(cy - w, d.y0), min(cy + w, d.y1))
-            if box[1] - box[0] <= 0 or box[3] - box[2] <= 0:
-                raise ContinuumError(f"patch {who} at {load.centre} lies outside the domain")
+            box = patch_box(load, d, degenerate=True)
             mbox = (
                 (box[0] - centre[0]) / scale,
                 (box[1] - centre[0]) / scale,
@@ -105,7 +102,8 @@ def gradient_dirichlet(
                 (box[3] - centre[1]) / scale,
             )
             nodes, facets = _box_nodes_facets(mesh, mbox, tol)
-            if len(facets) == 0:
+            has_area = box[1] > box[0] and box[3] > box[2]
+            if len(nodes) == 0 or (has_area and len(facets) == 0):
                 raise ContinuumError(
                     f"patch {who} at {load.centre} contains no mesh edge; build the mesh "
                     "with continuum.mesh.square_mesh(problem) so it conforms to the patch"

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .mesh import patch_box
 from .problem import EdgeLoad, PatchLoad, PointLoad, Problem
 
 __all__ = ["mapped_mesh", "new_basis", "singular_points", "refine_towards"]
@@ -58,10 +59,7 @@ def singular_points(problem: Problem) -> np.ndarray:
     pts: list[tuple[float, float]] = []
     for load in problem.loads:
         if isinstance(load, PatchLoad):
-            cx, cy = load.centre
-            w = load.half_width
-            x0, x1 = max(cx - w, d.x0), min(cx + w, d.x1)
-            y0, y1 = max(cy - w, d.y0), min(cy + w, d.y1)
+            x0, x1, y0, y1 = patch_box(load, d, degenerate=True)
             pts += [q for q in ((x0, y0), (x1, y0), (x0, y1), (x1, y1)) if q not in corners]
         elif isinstance(load, EdgeLoad):
             side = {

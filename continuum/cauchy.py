@@ -1,4 +1,4 @@
-"""Cauchy linear elasticity on the rectangle, P1 / P2 Lagrange triangles (SPEC 4a).
+"""Cauchy linear elasticity on the rectangle, P1 / P2 Lagrange triangles.
 
 Energy density ``W = 1/2 lam (tr e)^2 + mu e:e`` with ``e = sym grad u`` and
 ``(lam, mu) = Material.lame()``: the plane-strain pair, or the plane-stress pair
@@ -23,10 +23,12 @@ from ._assemble import (
     elasticity_matrix,
     rigid_modes,
 )
+from .budget import Estimate, lagrange_estimate
 from .linalg import solve_dirichlet
-from .loads import dirichlet
+from .loads import dirichlet, require_patch_areas
 from .mesh import square_mesh
 from .problem import ContinuumError, Material, Problem
+from .registry import register_model
 from .solution import Solution
 
 __all__ = ["solve_cauchy"]
@@ -74,7 +76,8 @@ def solve_cauchy(
         ``model="cauchy"``; ``energy = 1/2 u.K u`` (energy per unit thickness).
     """
     if degree not in (1, 2):
-        raise ContinuumError(f"degree must be 1 or 2 (got {degree!r})")
+        raise ContinuumError(f"degree must be 1 or 2 (got {degree!r})", key="continuum.degree")
+    require_patch_areas(problem)
     lam, mu = material.lame()
     timings = {}
     t0 = time.perf_counter()
@@ -112,3 +115,18 @@ def solve_cauchy(
         level=level,
         info=info,
     )
+
+
+def _size(problem: Problem, level: int, *, degree: int = 2, **_: object) -> Estimate:
+    return lagrange_estimate(problem, level, degree=degree)
+
+
+register_model(
+    "cauchy",
+    solve_cauchy,
+    options=("young", "poisson", "plane", "degree"),
+    loads=("patch", "edge"),
+    keywords=("degree", "solver", "force_point", "body_force", "condition"),
+    estimate=_size,
+    summary="Cauchy linear elasticity, P1/P2 Lagrange triangles",
+)

@@ -60,7 +60,9 @@ from ._gradient_assembly import gradient_stiffness
 from ._gradient_bc import gradient_dirichlet
 from ._gradient_mesh import mapped_mesh, new_basis, refine_towards, singular_points
 from ._mindlin import mindlin_matrix, one_length_constants
+from .budget import Estimate, argyris_estimate
 from .problem import ContinuumError, Material, Problem
+from .registry import register_model
 from .solution import Solution
 
 __all__ = [
@@ -77,6 +79,7 @@ log = logging.getLogger(__name__)
 
 #: relative residual of the reduced system above which the solve is rejected
 RESIDUAL_LIMIT = 1e-8
+
 
 # ---------------------------------------------------------------------------
 # linear solve
@@ -274,3 +277,35 @@ def solve_gradient(
         length_scale=scale,
         displacement_scale=scale,
     )
+
+
+def _size(
+    problem: Problem,
+    level: int,
+    *,
+    corner_refinement: int = 6,
+    corner_radius: float = 2.0,
+    **_: object,
+) -> Estimate:
+    return argyris_estimate(
+        problem, level, corner_refinement=corner_refinement, corner_radius=corner_radius
+    )
+
+
+register_model(
+    "second_gradient",
+    solve_gradient,
+    options=("young", "poisson", "plane", "length", "mindlin"),
+    loads=("patch", "point", "edge"),
+    keywords=(
+        "intorder",
+        "body_force",
+        "normalize",
+        "local_monomials",
+        "corner_refinement",
+        "corner_radius",
+    ),
+    max_level=2,
+    estimate=_size,
+    summary="Mindlin strain gradient (one length or form II), C1 Argyris triangles",
+)

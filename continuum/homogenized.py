@@ -1,10 +1,16 @@
-"""The homogenized limit of the centroid lattice (SPEC 4c).
+"""The homogenized limit of the centroid lattice.
 
-Each displacement component is harmonic, ``W = 1/2 |grad u|^2`` (two
+Each displacement component is harmonic, ``W = 1/2 E |grad u|^2`` (two
 decoupled Laplace problems), with the problem's loads as Dirichlet data and a
 free (homogeneous Neumann) boundary elsewhere.  The lattice equilibrium puts
 every element at the centroid of its neighbours, a discrete Laplacian per
 coordinate, whose continuum limit this is.
+
+Of the :class:`~continuum.problem.Material` only ``young`` (``E``, the
+stiffness unit, default 1) enters: it scales the energy and the stiffness, so
+the displacement under prescribed displacements does not depend on it.  The
+model has no Poisson effect and no internal length: ``poisson``, ``plane``,
+``length`` and ``mindlin`` are ignored.
 """
 
 from __future__ import annotations
@@ -15,10 +21,12 @@ from collections.abc import Callable
 import numpy as np
 
 from ._assemble import body_force_vector, build_basis, component_constants, laplace_matrix
+from .budget import Estimate, lagrange_estimate
 from .linalg import solve_dirichlet
-from .loads import dirichlet
+from .loads import dirichlet, require_patch_areas
 from .mesh import square_mesh
-from .problem import ContinuumError, Problem
+from .problem import ContinuumError, Material, Problem
+from .registry import register_model
 from .solution import Solution
 
 __all__ = ["solve_homogenized"]
@@ -26,6 +34,7 @@ __all__ = ["solve_homogenized"]
 
 def solve_homogenized(
     problem: Problem,
+    material: Material | None = None,
     *,
     degree: int = 2,
     level: int = 2,
@@ -35,11 +44,14 @@ def solve_homogenized(
     body_force: Callable[[np.ndarray], np.ndarray] | None = None,
     condition: bool = True,
 ) -> Solution:
-    """Solve ``-Laplace u = f`` per component with the problem's Dirichlet loads.
+    """Solve ``-E Laplace u = f`` per component with the problem's Dirichlet loads.
 
     Parameters
     ----------
     problem : Problem
+    material : Material, optional
+        Only ``young`` (``E``) is used, see the module notes; default ``Material()``
+        (``E = 1``).
     degree : {1, 2}
         Lagrange degree.
     level : int
@@ -56,10 +68,11 @@ def solve_homogenized(
     Returns
     -------
     Solution
-        ``model="homogenized"``; ``energy = 1/2 int |grad u|^2``.
+        ``model="homogenized"``; ``energy = 1/2 E int |grad u|^2``.
     """
     if degree not in (1, 2):
-        raise ContinuumError(f"degree must be 1 or 2 (got {degree!r})")
+        raise ContinuumError(f"degree must be 1 or 2 (got {degree!r})", key="continuum.degree")
+    require_patch_areas(problem)
     timings = {}
     t0 = time.perf_counter()
     if mesh is None:
@@ -73,7 +86,8 @@ def solve_homogenized(
     timings["basis"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    K = laplace_matrix(basis)
+    young = 1.0 if material is None else float(material.young)
+    K = young * laplace_matrix(basis)  # exact for E = 1: the same numbers as a bare Laplacian
     f = np.zeros(basis.N) if body_force is None else body_force_vector(basis, body_force)
     D, x = dirichlet(basis, problem, model="homogenized", force_point=force_point)
     timings["assembly"] = time.perf_counter() - t0
@@ -95,3 +109,18 @@ def solve_homogenized(
         level=level,
         info=info,
     )
+
+
+def _size(problem: Problem, level: int, *, degree: int = 2, **_: object) -> Estimate:
+    return lagrange_estimate(problem, level, degree=degree)
+
+
+register_model(
+    "homogenized",
+    solve_homogenized,
+    options=("young", "degree"),
+    loads=("patch", "edge"),
+    keywords=("degree", "solver", "force_point", "body_force", "condition"),
+    estimate=_size,
+    summary="homogenized lattice limit: each component harmonic, P1/P2 Lagrange",
+)

@@ -1,8 +1,10 @@
-"""Prescribed displacements on Lagrange vector bases (SPEC 4 loads and supports).
+"""Prescribed displacements on Lagrange vector bases (loads and supports).
 
 * :class:`~continuum.problem.PatchLoad`: a rigid translation on the closed
   patch (clipped to the domain): every DOF of every node, edge and triangle in
-  it (for P2 the edge DOFs too);
+  it (for P2 the edge DOFs too).  A patch without area (a point or a segment)
+  is refused (:func:`require_patch_areas`): like a point load, it has no mesh
+  limit in second-order elasticity;
 * :class:`~continuum.problem.EdgeLoad`: the displacement on every DOF of that
   side (``clamped`` only matters for the gradient model);
 * :class:`~continuum.problem.PointLoad`: refused for the Cauchy and
@@ -21,13 +23,23 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .mesh import load_node, patch_elements, patch_facets, patch_nodes
+from .mesh import load_node, patch_box, patch_elements, patch_facets, patch_nodes
 from .problem import ContinuumError, EdgeLoad, PatchLoad, PointLoad, Problem
 
 if TYPE_CHECKING:  # pragma: no cover
     import skfem
 
-__all__ = ["dof_components", "load_dofs", "dirichlet"]
+__all__ = ["dof_components", "load_dofs", "dirichlet", "require_patch_areas"]
+
+
+def require_patch_areas(problem: Problem) -> None:
+    """Refuse patches that degenerate to a point or a segment (key ``continuum.patch``).
+
+    Called by the Lagrange solvers before any mesh is built.
+    """
+    for load in problem.loads:
+        if isinstance(load, PatchLoad):
+            patch_box(load, problem.domain)
 
 
 def dof_components(basis: skfem.CellBasis) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Triangle meshes of the rectangular domain that conform to every load (SPEC 4).
+"""Triangle meshes of the rectangular domain that conform to every load.
 
 The mesh is the triangulation of a tensor grid (``skfem.MeshTri.init_tensor``:
 each grid rectangle split along its ``(1, 1)`` diagonal).  The grid lines of
@@ -64,13 +64,18 @@ def _tolerance(domain: Rectangle) -> float:
     return 1e-9 * domain.size
 
 
-def patch_box(load: PatchLoad, domain: Rectangle) -> tuple[float, float, float, float]:
-    """The closed square of a patch clipped to the domain.
+def patch_box(
+    load: PatchLoad, domain: Rectangle, *, degenerate: bool = False
+) -> tuple[float, float, float, float]:
+    """The closed square of a patch, extended to the sides it reaches, clipped to the domain.
 
     Parameters
     ----------
     load : PatchLoad
     domain : Rectangle
+    degenerate : bool
+        Accept a patch without area (a point or a segment: ``half_width = 0``
+        without reach on that axis).  Its sides are then equal numbers.
 
     Returns
     -------
@@ -79,23 +84,38 @@ def patch_box(load: PatchLoad, domain: Rectangle) -> tuple[float, float, float, 
     Raises
     ------
     ContinuumError
-        If the clipped patch has no area (the patch lies outside the domain).
+        (key ``continuum.patch``) if the patch lies outside the domain, or has
+        no area and ``degenerate`` is false.
     """
     cx, cy = load.centre
     w = load.half_width
-    box = (
-        max(cx - w, domain.x0),
-        min(cx + w, domain.x1),
-        max(cy - w, domain.y0),
-        min(cy + w, domain.y1),
-    )
+    reach = load.reach
+    box = [
+        domain.x0 if "left" in reach else max(cx - w, domain.x0),
+        domain.x1 if "right" in reach else min(cx + w, domain.x1),
+        domain.y0 if "bottom" in reach else max(cy - w, domain.y0),
+        domain.y1 if "top" in reach else min(cy + w, domain.y1),
+    ]
     tol = _tolerance(domain)
-    if box[1] - box[0] <= tol or box[3] - box[2] <= tol:
+    widths = (box[1] - box[0], box[3] - box[2])
+    if min(widths) < -tol or (min(widths) <= tol and w > tol):
         raise ContinuumError(
             f"patch at {load.centre} with half_width {w} does not overlap the domain "
-            f"[{domain.x0}, {domain.x1}] x [{domain.y0}, {domain.y1}]; move it inside"
+            f"[{domain.x0}, {domain.x1}] x [{domain.y0}, {domain.y1}]; move it inside",
+            key="continuum.patch",
         )
-    return box
+    for axis, width in enumerate(widths):
+        if width <= tol:  # a point or a segment: both sides on the centre line
+            box[2 * axis] = box[2 * axis + 1] = float(load.centre[axis])
+    if min(widths) <= tol and not degenerate:
+        shape = "a point" if max(widths) <= tol else "a segment"
+        raise ContinuumError(
+            f"patch at {load.centre} with half_width {w} is {shape}, not an area: a rigid "
+            "patch of the Cauchy and homogenized models needs area (a point or line "
+            "displacement has no mesh limit); give patch > 0",
+            key="continuum.patch",
+        )
+    return box[0], box[1], box[2], box[3]
 
 
 def _breaks_and_foci(problem: Problem, axis: int) -> tuple[list[float], list[float]]:
@@ -105,7 +125,7 @@ def _breaks_and_foci(problem: Problem, axis: int) -> tuple[list[float], list[flo
     breaks = [lo, hi]
     for load in problem.loads:
         if isinstance(load, PatchLoad):
-            box = patch_box(load, d)
+            box = patch_box(load, d, degenerate=True)
             breaks += [box[2 * axis], box[2 * axis + 1]]
         elif isinstance(load, PointLoad):
             c = float(load.point[axis])
@@ -247,7 +267,7 @@ def square_mesh(
         }
     )
     subdomains = {
-        f"patch{i}": patch_elements(mesh, load, d)
+        f"patch{i}": patch_elements(mesh, load, d, degenerate=True)
         for i, load in enumerate(problem.loads)
         if isinstance(load, PatchLoad)
     }
@@ -295,11 +315,19 @@ def patch_facets(
 
 
 def patch_elements(
-    mesh: skfem.MeshTri, load: PatchLoad, domain: Rectangle | None = None
+    mesh: skfem.MeshTri,
+    load: PatchLoad,
+    domain: Rectangle | None = None,
+    *,
+    degenerate: bool = False,
 ) -> np.ndarray:
-    """Indices of the triangles whose three vertices lie in the closed patch, ``(m,) int``."""
+    """Indices of the triangles whose three vertices lie in the closed patch, ``(m,) int``.
+
+    ``degenerate=True`` accepts a patch without area (then no triangle is in it).
+    """
     domain = _domain_of(mesh, domain)
-    node_in = _inside(mesh.p, patch_box(load, domain), _tolerance(domain))
+    box = patch_box(load, domain, degenerate=degenerate)
+    node_in = _inside(mesh.p, box, _tolerance(domain))
     return np.flatnonzero(node_in[mesh.t].all(axis=0))
 
 
