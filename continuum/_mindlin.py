@@ -1,4 +1,4 @@
-"""Mindlin's form II strain-gradient constants and their energy matrix (SPEC 4b).
+"""Mindlin's form II strain-gradient constants and their energy matrix.
 
 Form II of Mindlin's isotropic strain-gradient energy (Mindlin 1964,
 "Micro-structure in linear elasticity", Arch. Ration. Mech. Anal. 16, 51-78),

@@ -10,7 +10,7 @@ Covered elsewhere, not repeated here:
 * FE results cached by content hash, a rerun skips the solver:
   ``tests/test_compare.py::test_second_compare_reads_the_cache_and_a_changed_scene_misses``;
 * FE refinement stops at the requested tolerance:
-  ``tests/test_continuum_refine.py::test_refines_until_tolerance_and_estimate_is_honest``
+  ``tests/continuum/test_continuum_refine.py::test_refines_until_tolerance_and_estimate_is_honest``
   and ``tests/test_compare.py::test_fe_tolerance_drives_the_refinement``.
 
 The measured figures (direct vs stepping speed-up, early stop, history cost,

@@ -1,4 +1,4 @@
-"""Second-gradient (Mindlin) solver with vector Argyris elements (issue 4, model b).
+"""Second-gradient (Mindlin) solver with vector Argyris elements.
 
 Manufactured solutions use separable fields ``u_c = F_c(x) G_c(y)`` with
 closed-form derivatives; the body force comes from the strong form of the
@@ -124,7 +124,7 @@ def rates(errors: list[np.ndarray]) -> np.ndarray:
 
 
 def reference_form(lam: float, mu: float, l: float) -> BilinearForm:
-    """The SPEC 4b energy written with scikit-fem helpers (independent of our assembly)."""
+    """The one-length gradient energy with scikit-fem helpers (independent of our assembly)."""
 
     @BilinearForm
     def form(u, v, w):

@@ -1,4 +1,4 @@
-"""Homogenized lattice limit: two decoupled harmonic components (SPEC 4c)."""
+"""Homogenized lattice limit: two decoupled harmonic components."""
 
 from __future__ import annotations
 
