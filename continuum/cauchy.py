@@ -23,7 +23,7 @@ from ._assemble import (
     elasticity_matrix,
     rigid_modes,
 )
-from .budget import Estimate, lagrange_estimate
+from .budget import Estimate, check_budget, lagrange_estimate
 from .linalg import solve_dirichlet
 from .loads import dirichlet, require_patch_areas
 from .mesh import square_mesh
@@ -79,6 +79,10 @@ def solve_cauchy(
         raise ContinuumError(f"degree must be 1 or 2 (got {degree!r})", key="continuum.degree")
     require_patch_areas(problem)
     lam, mu = material.lame()
+    if mesh is None:  # refuse a level beyond memory before anything is allocated
+        check_budget(
+            lagrange_estimate(problem, level, degree=degree), what=f"cauchy at level {level}"
+        )
     timings = {}
     t0 = time.perf_counter()
     if mesh is None:

@@ -60,7 +60,7 @@ from ._gradient_assembly import gradient_stiffness
 from ._gradient_bc import gradient_dirichlet
 from ._gradient_mesh import mapped_mesh, new_basis, refine_towards, singular_points
 from ._mindlin import mindlin_matrix, one_length_constants
-from .budget import Estimate, argyris_estimate
+from .budget import Estimate, argyris_estimate, check_budget
 from .problem import ContinuumError, Material, Problem
 from .registry import register_model
 from .solution import Solution
@@ -183,6 +183,13 @@ def solve_gradient(
         Ill-posed loads, a mesh that does not conform, or a solve whose
         residual exceeds :data:`RESIDUAL_LIMIT`.
     """
+    if mesh is None:  # refuse a level beyond memory before anything is allocated
+        check_budget(
+            argyris_estimate(
+                problem, level, corner_refinement=corner_refinement, corner_radius=corner_radius
+            ),
+            what=f"second_gradient at mesh level {level}",
+        )
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     if mesh is None:

@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ._assemble import body_force_vector, build_basis, component_constants, laplace_matrix
-from .budget import Estimate, lagrange_estimate
+from .budget import Estimate, check_budget, lagrange_estimate
 from .linalg import solve_dirichlet
 from .loads import dirichlet, require_patch_areas
 from .mesh import square_mesh
@@ -73,6 +73,10 @@ def solve_homogenized(
     if degree not in (1, 2):
         raise ContinuumError(f"degree must be 1 or 2 (got {degree!r})", key="continuum.degree")
     require_patch_areas(problem)
+    if mesh is None:  # refuse a level beyond memory before anything is allocated
+        check_budget(
+            lagrange_estimate(problem, level, degree=degree), what=f"homogenized at level {level}"
+        )
     timings = {}
     t0 = time.perf_counter()
     if mesh is None:

@@ -9,6 +9,7 @@ from continuum import (
     TOLERANCE_FLOOR,
     ContinuumError,
     Estimate,
+    Material,
     PatchLoad,
     Problem,
     Rectangle,
@@ -178,3 +179,18 @@ def test_estimates_of_absurd_levels_are_finite_or_inf_without_allocating():
     est = get_model("cauchy").size(CORNERS, 50)
     assert est.ndofs > 1e30
     assert get_model("cauchy").size(CORNERS, 5000).bytes == float("inf")
+
+
+@pytest.mark.parametrize("name", ["cauchy", "homogenized", "second_gradient"])
+def test_each_solver_refuses_a_level_beyond_memory_before_meshing(name, monkeypatch):
+    import continuum.mesh
+
+    def no_grid(*args, **kwargs):
+        raise AssertionError("the refusal must come before the mesh is built")
+
+    entry = get_model(name)
+    entry.size(CORNERS, 0)  # warm the estimate's own level-0 mesh
+    monkeypatch.setattr(continuum.mesh, "grid_lines", no_grid)
+    with pytest.raises(ContinuumError, match=f"{name} at .*level 50 needs about") as err:
+        entry.solve(CORNERS, Material(), level=50)
+    assert err.value.key == "continuum.refine"
