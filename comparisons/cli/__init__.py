@@ -32,7 +32,19 @@ from ..errors import UserError
 __all__ = ["VERBS", "build_parser", "main"]
 
 #: The verbs, in the order ``--help`` lists them.
-VERBS = ("run", "scenes", "compare", "check", "report", "crack", "critical", "bench", "stress")
+VERBS = (
+    "run",
+    "scenes",
+    "compare",
+    "identify",
+    "check",
+    "report",
+    "crack",
+    "critical",
+    "bench",
+    "stress",
+    "stencil",
+)
 
 PROG = "centroid-fe"
 

@@ -176,7 +176,9 @@ def continuum_setup(model: Model, spec: Any, *, time: float | None = None) -> Co
             if load_kind == "point":
                 loads.append(PointLoad(point=centre, displacement=du))
             else:
-                loads.append(PatchLoad(centre=centre, half_width=half, displacement=du))
+                reach = _sides_of(k, lat.shape)
+                patch = PatchLoad(centre=centre, half_width=half, displacement=du, reach=reach)
+                loads.append(patch)
             loaded.append((int(k[0]), int(k[1])))
         else:
             fict[k] = u
@@ -200,6 +202,29 @@ def continuum_setup(model: Model, spec: Any, *, time: float | None = None) -> Co
             "normalised shape errors are undefined"
         )
     return ContinuumSetup(problem, material, T, float(scale), tuple(sorted(loaded)))
+
+
+def _sides_of(k: tuple[int, ...], shape: tuple[int, ...]) -> tuple[str, ...]:
+    """The domain sides a boundary node faces: its patch runs to them (SPEC's ``patch = 0``).
+
+    The material between a boundary leader's node and the domain edge belongs to
+    that leader's cell, so its patch always reaches the edge; ``patch`` only sets
+    how far the patch extends inwards. At ``patch = 0.5`` on the cells domain this
+    is the whole cell, exactly as without reach; at ``patch = 0`` it is what lies
+    beyond the node (a quarter cell at a corner).
+    """
+    i, j = int(k[0]), int(k[1])
+    nx, ny = shape
+    sides = []
+    if i == 0:
+        sides.append("left")
+    if i == nx - 1:
+        sides.append("right")
+    if j == 0:
+        sides.append("bottom")
+    if j == ny - 1:
+        sides.append("top")
+    return tuple(sides)
 
 
 def _edge_loads(lat, fict: dict[tuple[int, ...], np.ndarray]) -> list[EdgeLoad]:

@@ -898,7 +898,7 @@ class _Parser:
                 f"a point displacement has no mesh limit for {local} (only second_gradient is "
                 "well posed); use load = 'patch', or force_point = true for a refinement study",
             )
-        patch = self.number(t.get("patch", 0.5), "continuum.patch", positive=True)
+        patch = self.number(t.get("patch", 0.5), "continuum.patch", minimum=0.0)
         young = self.number(t.get("young", 1.0), "continuum.young", positive=True)
         poisson = self.number(t.get("poisson", 0.0), "continuum.poisson")
         if not -1.0 < poisson < 0.5:

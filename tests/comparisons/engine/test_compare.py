@@ -98,14 +98,17 @@ def test_domains_follow_spec_4():
         continuum_domain((5,), 1.0)
 
 
+LB, RT = ("left", "bottom"), ("right", "top")
+
+
 def test_true_leaders_become_patches_with_final_displacement(tmp_path):
     sc = corners(tmp_path, a=2.0)
     setup = continuum_setup(sc.model, sc.continuum)
     assert setup.time == 50.0
     loads = sorted(setup.problem.loads, key=lambda ld: ld.centre)
     assert loads == [
-        PatchLoad(centre=(0.0, 0.0), half_width=1.0, displacement=(-0.5, -0.5)),
-        PatchLoad(centre=(10.0, 10.0), half_width=1.0, displacement=(0.5, 0.5)),
+        PatchLoad(centre=(0.0, 0.0), half_width=1.0, displacement=(-0.5, -0.5), reach=LB),
+        PatchLoad(centre=(10.0, 10.0), half_width=1.0, displacement=(0.5, 0.5), reach=RT),
     ]
     assert setup.scale == pytest.approx(0.5 * np.sqrt(2))
     assert setup.loaded == ((0, 0), (5, 5))
@@ -381,3 +384,19 @@ def test_cli_compare_bad_scene_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "continuum" in err[0]
     assert not out.exists()
+
+
+def test_a_zero_patch_is_what_lies_beyond_a_corner_node(tmp_path):
+    """patch = 0: the quarter cell outside the corner node moves with the leader."""
+    import dataclasses
+
+    from continuum import solve_cauchy
+
+    sc = corners(tmp_path, a=2.0)
+    spec = dataclasses.replace(sc.continuum, patch=0.0)
+    setup = continuum_setup(sc.model, spec)
+    corner = min(setup.problem.loads, key=lambda ld: ld.centre)
+    assert corner.half_width == 0.0 and corner.reach == LB
+    sol = solve_cauchy(setup.problem, setup.material, level=0)
+    inside = np.array([[-0.9, -0.9], [-0.5, -0.1], [-0.1, -0.5]])  # beyond the node (0, 0)
+    np.testing.assert_allclose(sol.evaluate(inside), [[-0.5, -0.5]] * 3, atol=1e-12)
