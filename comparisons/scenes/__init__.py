@@ -7,29 +7,33 @@ from ._catalogue import (
     scene_path,
     shipped_scenes,
 )
-from ._parse import (
+from ._load import (
+    load_scene,
+    parse_scene,
+)
+from ._spec import (
     CONTINUUM_MODELS,
     RECORDS,
+    SCENE_KEYS,
     ContinuumSpec,
     RunSpec,
     Scene,
     SceneError,
     SceneWarning,
-    load_scene,
-    parse_scene,
 )
 
 __all__ = [
     "SCENES_DIR",
     "scene_path",
     "shipped_scenes",
+    "load_scene",
+    "parse_scene",
     "SceneError",
     "SceneWarning",
     "RunSpec",
     "ContinuumSpec",
     "Scene",
-    "load_scene",
-    "parse_scene",
     "RECORDS",
     "CONTINUUM_MODELS",
+    "SCENE_KEYS",
 ]

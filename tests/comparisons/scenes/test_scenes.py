@@ -232,7 +232,7 @@ def test_no_threshold_means_no_breaking_but_defects_apply():
 def test_notch_helper():
     text = MINI.replace("shape = [4, 3]", "shape = [12, 12]").replace("[3, 2]", "[11, 11]")
     text += '[fracture]\nthreshold = 2.6\nnotch = { side = "bottom", at = 5.5, depth = 2 }\n'
-    from comparisons.scenes._parse import _notch_function
+    from comparisons.scenes._model import _notch_function
 
     notch = _notch_function()
     if notch is None:
@@ -301,7 +301,7 @@ def test_messages_name_the_key(patch, key):
 
 def test_model_errors_are_wrapped(monkeypatch):
     # a discrete-side check the parser does not repeat still becomes a SceneError
-    from comparisons.scenes import _parse as scenes
+    from comparisons.scenes import _load as scenes
 
     def boom(**kw):
         raise discrete.ModelError("leaders[0]: something the model rejects")

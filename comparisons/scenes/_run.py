@@ -1,0 +1,210 @@
+"""Readers of ``[run]`` (pseudo-leaders included), ``[continuum]`` and the checks across tables."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from discrete.lattice import Lattice
+
+from ._reader import Reader
+from ._spec import (
+    _CONTINUUM_KEYS,
+    _RUN_KEYS,
+    CONTINUUM_MODELS,
+    DOMAINS,
+    LOADS,
+    METHODS,
+    PLANES,
+    RECORDS,
+    ContinuumSpec,
+    RunSpec,
+)
+
+__all__: list[str] = []
+
+
+class RunTables(Reader):
+    """How far to run, what to record, and the FE counterparts."""
+
+    # ----------------------------------------------------------------- run
+    def run(self, t: dict, lat: Lattice) -> tuple[RunSpec, tuple[tuple[int, ...], ...]]:
+        self.keys(t, "run", _RUN_KEYS)
+        has_steps, has_until = "steps" in t, "until" in t
+        if has_steps and has_until:
+            self.fail("run.steps", "give either steps = N or until = 'equilibrium', not both")
+        if not has_steps and not has_until:
+            self.fail("run.steps", "missing; give steps = N or until = 'equilibrium'")
+        steps = until = None
+        if has_steps:
+            steps = self.integer(t["steps"], "run.steps", minimum=1)
+            for k in ("tol", "max_steps"):
+                if k in t:
+                    self.warn(f"run.{k}", "ignored: only used with until = 'equilibrium'")
+        else:
+            until = self.string(t["until"], "run.until", ("equilibrium",))
+        tol = self.number(t.get("tol", 1e-10), "run.tol", positive=True)
+        max_steps = self.integer(t.get("max_steps", 100_000), "run.max_steps", minimum=1)
+        record = self.array(t.get("record", ["final"]), "run.record")
+        rec: list[str] = []
+        for i, r in enumerate(record):
+            r = self.string(r, f"run.record[{i}]", RECORDS)
+            if r in rec:
+                self.fail(f"run.record[{i}]", f"{r!r} listed twice")
+            rec.append(r)
+        every = 1
+        if "every" in t:
+            every = self.integer(t["every"], "run.every", minimum=1)
+            if "trajectory" not in rec:
+                self.warn("run.every", "ignored: only used with 'trajectory' in run.record")
+        method = self.string(t.get("method", "step"), "run.method", METHODS)
+        if method == "direct":
+            if until is None:
+                self.fail(
+                    "run.method", "'direct' solves for the equilibrium: use until = 'equilibrium'"
+                )
+            extra = [r for r in rec if r not in ("final",)]
+            if extra:
+                self.fail(
+                    "run.record", f"method = 'direct' computes only the final state; drop {extra}"
+                )
+        pseudo = self.pseudo(t.get("pseudo_leader"), lat)
+        spec = RunSpec(
+            steps=steps,
+            until=until,
+            tol=tol,
+            max_steps=max_steps,
+            record=tuple(rec),
+            every=every,
+            method=method,
+        )
+        return spec, pseudo
+
+    def pseudo(self, v: Any, lat: Lattice) -> tuple[tuple[int, ...], ...]:
+        if v is None:
+            return ()
+        arr = self.array(v, "run.pseudo_leader")
+        if not arr:
+            self.fail("run.pseudo_leader", "is empty; give an index like [6, 6] or a list of them")
+        nested = any(isinstance(c, list) for c in arr)
+        items = arr if nested else [arr]
+        out, seen = [], set()
+        for i, k in enumerate(items):
+            key = f"run.pseudo_leader[{i}]" if nested else "run.pseudo_leader"
+            ki = self.index(k, key, lat.dim)
+            if not lat.is_true(ki):
+                self.fail(key, f"{list(ki)} is not a true element of {list(lat.shape)}")
+            if ki in seen:
+                self.fail(key, f"{list(ki)} listed twice")
+            seen.add(ki)
+            out.append(ki)
+        return tuple(out)
+
+    # ------------------------------------------------------ cross checks
+    def check_starts(self, lat: Lattice, leaders, pseudo) -> None:
+        if not leaders and not pseudo:
+            self.fail(
+                "leaders",
+                "nothing to start from: add a [[leaders]] group or run.pseudo_leader = [i, j]",
+            )
+        owner = {}
+        for g, (group, _) in enumerate(leaders):
+            for k in group.indices:
+                owner[lat.flat(k)] = g
+        for i, k in enumerate(pseudo):
+            f = lat.flat(k)
+            if f in owner:
+                key = "run.pseudo_leader" if len(pseudo) == 1 else f"run.pseudo_leader[{i}]"
+                self.fail(key, f"{list(k)} is also a leader in leaders[{owner[f]}]")
+
+    def check_run_against_model(self, run: RunSpec, leaders, fracture, pseudo) -> None:
+        if run.until_equilibrium:
+            for g, (group, _) in enumerate(leaders):
+                if group.release is None and math.isinf(group.motion.end_time):
+                    self.fail(
+                        f"leaders[{g}].motion.until",
+                        "run.until = 'equilibrium' needs every motion to end; give the "
+                        "velocity an until = T (or a release)",
+                    )
+        if run.method == "direct":
+            if fracture is not None and fracture.active:
+                self.fail("run.method", "'direct' has no fracture; drop [fracture] or use 'step'")
+            if not leaders:
+                self.fail(
+                    "run.method", "'direct' needs prescribed leaders (a spontaneous start has none)"
+                )
+            for g, (group, _) in enumerate(leaders):
+                if group.release is not None:
+                    self.fail(
+                        f"leaders[{g}].release", "method = 'direct' holds every leader; no release"
+                    )
+
+    # ----------------------------------------------------------- continuum
+    def continuum(self, t: dict | None, lat: Lattice, leaders) -> ContinuumSpec | None:
+        if t is None:
+            return None
+        self.keys(t, "continuum", _CONTINUUM_KEYS)
+        if lat.dim != 2:
+            self.fail("continuum", f"FE counterparts are 2D only (the lattice is {lat.dim}D)")
+        if not leaders:
+            self.fail(
+                "continuum", "the FE problems need prescribed leaders (loads); there are none"
+            )
+        if "models" not in t:
+            self.fail("continuum.models", f"missing; pick from {list(CONTINUUM_MODELS)}")
+        models = self.array(t["models"], "continuum.models")
+        if not models:
+            self.fail("continuum.models", f"is empty; pick from {list(CONTINUUM_MODELS)}")
+        ms: list[str] = []
+        for i, m in enumerate(models):
+            m = self.string(m, f"continuum.models[{i}]", CONTINUUM_MODELS)
+            if m in ms:
+                self.fail(f"continuum.models[{i}]", f"{m!r} listed twice")
+            ms.append(m)
+        domain = self.string(t.get("domain", "cells"), "continuum.domain", DOMAINS)
+        load = self.string(t.get("load", "patch"), "continuum.load", LOADS)
+        force_point = self.boolean(t.get("force_point", False), "continuum.force_point")
+        local = [m for m in ms if m != "second_gradient"]
+        if load == "point" and local and not force_point:
+            self.fail(
+                "continuum.load",
+                f"a point displacement has no mesh limit for {local} (only second_gradient is "
+                "well posed); use load = 'patch', or force_point = true for a refinement study",
+            )
+        patch = self.number(t.get("patch", 0.5), "continuum.patch", positive=True)
+        young = self.number(t.get("young", 1.0), "continuum.young", positive=True)
+        poisson = self.number(t.get("poisson", 0.0), "continuum.poisson")
+        if not -1.0 < poisson < 0.5:
+            self.fail("continuum.poisson", f"must be in (-1, 0.5) (got {poisson})")
+        plane = self.string(t.get("plane", "strain"), "continuum.plane", PLANES)
+        length = self.number(t.get("length", 1.0), "continuum.length", minimum=0.0)
+        tolerance: float | None = 1e-3
+        refine = None
+        if "refine" in t:
+            if "tolerance" in t:
+                self.fail("continuum.refine", "give tolerance or refine, not both")
+            refine = self.integer(t["refine"], "continuum.refine", minimum=0)
+            tolerance = None
+        elif "tolerance" in t:
+            tolerance = self.number(t["tolerance"], "continuum.tolerance", positive=True)
+        degree = self.integer(t.get("degree", 2), "continuum.degree")
+        if degree not in (1, 2):
+            self.fail("continuum.degree", f"must be 1 or 2 (got {degree})")
+        mindlin = None
+        if "mindlin" in t:
+            mindlin = self.vector(t["mindlin"], "continuum.mindlin", 5, "mindlin (a1..a5)")
+        return ContinuumSpec(
+            models=tuple(ms),
+            domain=domain,
+            load=load,
+            patch=patch,
+            young=young,
+            poisson=poisson,
+            plane=plane,
+            length=length,
+            tolerance=tolerance,
+            refine=refine,
+            degree=degree,
+            mindlin=mindlin,
+            force_point=force_point,
+        )
