@@ -47,7 +47,7 @@ def shipped_scenes() -> list[tuple[str, str]]:
     Only the description is read, so one broken file does not hide the others.
     """
     out = []
-    for path in sorted(SCENES_DIR.glob("*.toml")):
+    for path in sorted(SCENES_DIR.glob("*.toml"), key=lambda p: p.stem):
         try:
             with path.open("rb") as fh:
                 desc = tomllib.load(fh).get("description", "")

@@ -8,7 +8,8 @@ from discrete.lattice import Lattice
 from discrete.leaders import LeaderGroup, MotionError, Still, Velocity
 from discrete.leaders import Path as PathMotion
 
-from ._reader import Reader, _type
+from . import _bounds
+from ._reader import Reader, _show, _type
 from ._spec import _LEADER_KEYS, _MOTION_KEYS
 
 __all__: list[str] = []
@@ -19,14 +20,20 @@ class LeaderTables(Reader):
 
     # ------------------------------------------------------------- leaders
     def leaders(self, v: Any, lat: Lattice) -> list[tuple[LeaderGroup, str]]:
-        """Leader groups with the key of their selector (for later messages)."""
+        """Leader groups with their key ``leaders[g]`` (for later messages).
+
+        Groups may share elements when they prescribe them the same motion and
+        release (two still frames meeting at a corner): the shared elements
+        stay in the first group. A group left with no element of its own is
+        dropped. Different prescriptions for one element are refused.
+        """
         if v is None:
             return []
         if isinstance(v, dict):
             self.fail("leaders", "must be an array of tables: write [[leaders]], not [leaders]")
         groups = self.array(v, "leaders")
         out: list[tuple[LeaderGroup, str]] = []
-        owner: dict[int, int] = {}
+        owner: dict[int, tuple[int, str, Any, Any, int | None]] = {}
         for g, t in enumerate(groups):
             pre = f"leaders[{g}]"
             if not isinstance(t, dict):
@@ -36,13 +43,9 @@ class LeaderTables(Reader):
             if len(sel) != 1:
                 what = "none" if not sel else " and ".join(sel)
                 self.fail(pre, f"give exactly one of at, edge, frame (got {what})")
-            skey = f"{pre}.{sel[0]}"
-            indices = self.selector(t[sel[0]], skey, sel[0], lat)
-            for k in indices:
-                f = lat.flat(k)
-                if f in owner:
-                    self.fail(skey, f"element {list(k)} is already a leader in leaders[{owner[f]}]")
-                owner[f] = g
+            kind = sel[0]
+            skey = f"{pre}.{kind}"
+            indices = self.selector(t[kind], skey, kind, lat)
             if "motion" not in t:
                 self.fail(
                     f"{pre}.motion",
@@ -52,12 +55,26 @@ class LeaderTables(Reader):
             motion = self.motion(t["motion"], f"{pre}.motion", lat.dim)
             release = None
             if "release" in t:
-                release = self.integer(t["release"], f"{pre}.release", minimum=0)
+                release = self.integer(
+                    t["release"], f"{pre}.release", minimum=0, maximum=_bounds.MAX_STEP
+                )
+            own = []
+            for k in indices:
+                f = lat.flat(k)
+                if f not in owner:
+                    owner[f] = (g, kind, t[kind], motion, release)
+                    own.append(k)
+                    continue
+                h, hkind, hval, hmotion, hrelease = owner[f]
+                if (hmotion, hrelease) != (motion, release):
+                    self.fail(skey, _conflict(k, h, hkind, hval, kind, t[kind]))
+            if not own:
+                continue  # every element already held the same way by earlier groups
             try:
-                group = LeaderGroup(indices=indices, motion=motion, release=release)
+                group = LeaderGroup(indices=tuple(own), motion=motion, release=release)
             except MotionError as e:  # pragma: no cover - checked above
                 self.fail(pre, str(e))
-            out.append((group, skey))
+            out.append((group, pre))
         return out
 
     def selector(self, v: Any, key: str, kind: str, lat: Lattice) -> tuple[tuple[int, ...], ...]:
@@ -67,7 +84,10 @@ class LeaderTables(Reader):
                 self.fail(key, "is empty; list at least one index, e.g. at = [[11, 11]]")
             if all(isinstance(c, int) and not isinstance(c, bool) for c in arr):
                 if len(arr) != lat.dim:
-                    self.fail(key, f"must be a list of indices, e.g. at = [{arr!r}] (got {arr!r})")
+                    self.fail(
+                        key,
+                        f"must be a list of indices, e.g. at = [{_show(arr)}] (got {_show(arr)})",
+                    )
                 arr = [arr]  # one index written flat: at = [11, 11]
             idx = []
             seen = set()
@@ -104,7 +124,7 @@ class LeaderTables(Reader):
     def motion(self, v: Any, key: str, dim: int):
         if isinstance(v, str):
             if v != "still":
-                self.fail(key, f"{v!r} unknown; the only named motion is 'still'")
+                self.fail(key, f"{_show(v)} unknown; the only named motion is 'still'")
             return Still(dim=dim)
         if not isinstance(v, dict):
             self.fail(
@@ -120,7 +140,9 @@ class LeaderTables(Reader):
             )
             until = None
             if "until" in v:
-                until = self.number(v["until"], f"{key}.until", minimum=0.0)
+                until = self.number(
+                    v["until"], f"{key}.until", minimum=0.0, maximum=_bounds.MAX_STEP
+                )
             return Velocity(velocity=vel, until=until)
         if "until" in v:
             self.fail(f"{key}.until", "only used with velocity")
@@ -135,12 +157,34 @@ class LeaderTables(Reader):
             r = self.array(row, rk)
             if len(r) != dim + 1:
                 self.fail(
-                    rk, f"a point is [t, {', '.join(f'u{c}' for c in 'xyz'[:dim])}] (got {r!r})"
+                    rk,
+                    f"a point is [t, {', '.join(f'u{c}' for c in 'xyz'[:dim])}] (got {_show(r)})",
                 )
             vals = tuple(self.number(c, f"{rk}[{j}]") for j, c in enumerate(r))
+            self.number(vals[0], f"{rk}[0]", maximum=_bounds.MAX_STEP)
             if vals[0] < 0:
                 self.fail(f"{rk}[0]", f"times must be >= 0 (got {vals[0]})")
             if pts and vals[0] <= pts[-1][0]:
                 self.fail(f"{rk}[0]", f"times must increase: t = {vals[0]} after t = {pts[-1][0]}")
             pts.append(vals)
         return PathMotion(points=tuple(pts))
+
+
+def _toml(v: Any) -> str:
+    """A selector value as it is written in a scene: ``"left"`` or ``["left", "bottom"]``."""
+    if isinstance(v, str):
+        return f'"{v}"'
+    return "[" + ", ".join(_toml(x) for x in v) + "]" if isinstance(v, list) else str(v)
+
+
+def _conflict(k: tuple, h: int, hkind: str, hval: Any, kind: str, val: Any) -> str:
+    """Why one element cannot follow two groups, and the one-group form where there is one."""
+    msg = (
+        f"element {list(k)} is already a leader in leaders[{h}] ({hkind} = {_toml(hval)}) "
+        "with another motion or release; an element follows one motion"
+    )
+    if kind == hkind and kind in ("edge", "frame"):
+        sides = [hval] if isinstance(hval, str) else list(hval)
+        sides += [s for s in ([val] if isinstance(val, str) else val) if s not in sides]
+        return f"{msg}: to hold both sides with one motion write one group, {kind} = {_toml(sides)}"
+    return f"{msg}: drop it from one group, or give both groups the same motion"

@@ -15,7 +15,6 @@ from 0). The keys, their types and defaults are documented in ``docs/scenes.md``
 
 from __future__ import annotations
 
-import re
 import tomllib
 import warnings
 from pathlib import Path
@@ -25,6 +24,7 @@ from discrete.leaders import MotionError
 from discrete.model import Model, ModelError
 
 from ..errors import SceneError
+from . import _bounds
 from ._catalogue import scene_path
 from ._leaders import LeaderTables
 from ._model import ModelTables
@@ -54,7 +54,9 @@ def load_scene(name_or_path: str | Path) -> Scene:
     try:
         data = path.read_bytes()
     except OSError as e:
-        raise SceneError(path, "scene", f"cannot read the file ({e.strerror or e})") from None
+        raise SceneError(
+            _shown(path), "scene", f"cannot read the file ({e.strerror or e})"
+        ) from None
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -63,22 +65,41 @@ def load_scene(name_or_path: str | Path) -> Scene:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise SceneError(path, "syntax", f"invalid TOML: {e}") from None
+    except RecursionError:  # brackets nested beyond what the TOML reader can follow
+        raise SceneError(
+            path,
+            "syntax",
+            f"arrays or tables nested too deep to read; a scene needs at most "
+            f"{_bounds.MAX_DEPTH} levels",
+        ) from None
     return parse_scene(doc, source=path)
 
 
 def _resolve(name_or_path: str | Path) -> Path:
-    if isinstance(name_or_path, Path):
-        path = name_or_path
-    else:
-        s = str(name_or_path)
-        p = Path(s)
-        if not (p.is_file() or s.endswith(".toml") or "/" in s or "\\" in s):
-            return scene_path(s)
-        path = p
-    if not path.is_file():
-        what = "is a directory, not a scene file" if path.is_dir() else "file not found"
-        raise SceneError(path, "scene", what)
+    try:
+        if isinstance(name_or_path, Path):
+            path = name_or_path
+        else:
+            s = str(name_or_path)
+            p = Path(s)
+            if not (p.is_file() or s.endswith(".toml") or "/" in s or "\\" in s):
+                return scene_path(s)
+            path = p
+        if not path.is_file():
+            what = "is a directory, not a scene file" if path.is_dir() else "file not found"
+            raise SceneError(path, "scene", what)
+    except OSError as e:  # e.g. a file name longer than the file system allows
+        why = e.strerror or type(e).__name__
+        raise SceneError(_shown(name_or_path), "scene", f"cannot open the file ({why})") from None
+    except ValueError as e:  # an embedded NUL byte
+        raise SceneError(_shown(name_or_path), "scene", f"not a usable file name ({e})") from None
     return path
+
+
+def _shown(name: str | Path, limit: int = 120) -> str:
+    """A file name fit for a one-line message: the middle of a very long one is elided."""
+    s = str(name)
+    return s if len(s) <= limit else f"{s[: limit // 2]}...{s[-limit // 2 :]} ({len(s)} chars)"
 
 
 # ------------------------------------------------------------------ parsing
@@ -92,6 +113,9 @@ def parse_scene(doc: dict, *, source: str | Path | None = None) -> Scene:
     p = _Parser(src)
     if not isinstance(doc, dict):
         p.fail("scene", "the document must be a TOML table")
+    deep = _bounds.too_deep(doc)
+    if deep is not None:
+        p.fail(deep, f"nested more than {_bounds.MAX_DEPTH} levels deep; no scene key needs that")
     p.keys(doc, "", _TOP_KEYS)
 
     name = doc.get("name", src.stem if src is not None else "scene")
@@ -108,6 +132,7 @@ def parse_scene(doc: dict, *, source: str | Path | None = None) -> Scene:
     leaders = p.leaders(doc.get("leaders"), lattice)
     fracture = p.fracture(p.table(doc, "fracture"), lattice)
     run, pseudo = p.run(p.table(doc, "run", required=True), lattice)
+    p.run_memory(run, lattice, fracture)
     p.check_starts(lattice, leaders, pseudo)
     p.check_run_against_model(run, leaders, fracture, pseudo)
     continuum = p.continuum(p.table(doc, "continuum"), lattice, leaders)
@@ -120,16 +145,17 @@ def parse_scene(doc: dict, *, source: str | Path | None = None) -> Scene:
             pseudo_leaders=pseudo,
             fracture=fracture,
         )
-    except (ModelError, LatticeError, MotionError) as e:
-        p.fail(_key_of_model_error(str(e)), _strip_key(str(e)))
-    if initial.kind in ("scaled", "random"):  # cheap, and an overflow is a bad input
+    except ModelError as e:
+        p.fail(e.key or "scene", _without_key(str(e), e.key))
+    except (LatticeError, MotionError) as e:  # pragma: no cover - the readers check first
+        p.fail("scene", str(e))
+    if initial.kind in ("scaled", "random", "spectral"):  # cheap; an overflow is a bad input
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             try:
                 model.x0()
             except ModelError as e:
-                key = "initial.factor" if initial.kind == "scaled" else "initial.amplitude"
-                p.fail(key, str(e))
+                p.fail(e.key or "initial", str(e))
     return Scene(
         name=name,
         description=description,
@@ -141,21 +167,7 @@ def parse_scene(doc: dict, *, source: str | Path | None = None) -> Scene:
     )
 
 
-_MODEL_KEY_RE = re.compile(r"^(leaders\[\d+\]|defects\[\d+\]|pseudo-leader)")
-
-
-def _key_of_model_error(msg: str) -> str:
-    m = _MODEL_KEY_RE.match(msg)
-    if not m:
-        return "scene"
-    k = m.group(1)
-    if k.startswith("defects"):
-        return f"fracture.{k}"
-    if k == "pseudo-leader":
-        return "run.pseudo_leader"
-    return k
-
-
-def _strip_key(msg: str) -> str:
-    m = re.match(r"^(leaders\[\d+\]|defects\[\d+\]): ", msg)
-    return msg[m.end() :] if m else msg
+def _without_key(msg: str, key: str | None) -> str:
+    """Drop a leading ``defects[0]: `` when the key already says it."""
+    head, sep, rest = msg.partition(": ")
+    return rest if sep and key and key.endswith(head) else msg

@@ -13,8 +13,16 @@ import discrete
 from discrete.lattice import Lattice, LatticeError
 from discrete.model import Fracture, Initial, ModelError
 
-from ._reader import Reader, _type
-from ._spec import _FRACTURE_KEYS, _INITIAL_KEYS, _INITIAL_ONLY, _LATTICE_KEYS, INITIAL_KINDS
+from . import _bounds
+from ._reader import Reader, _show, _type
+from ._spec import (
+    _FRACTURE_KEYS,
+    _INITIAL_KEYS,
+    _INITIAL_ONLY,
+    _LATTICE_KEYS,
+    INITIAL_KINDS,
+    NEIGHBOURHOODS,
+)
 
 __all__: list[str] = []
 
@@ -37,10 +45,33 @@ class ModelTables(Reader):
         spacing = self.number(t.get("spacing", 1.0), "lattice.spacing", positive=True)
         ab = t.get("boundary_distance", spacing)
         ab = self.number(ab, "lattice.boundary_distance", positive=True)
+        hood = self.string(t.get("neighbourhood", "ball"), "lattice.neighbourhood", NEIGHBOURHOODS)
+        weights = None
+        if "weights" in t:
+            w = self.array(t["weights"], "lattice.weights")
+            weights = tuple(self.number(x, f"lattice.weights[{i}]") for i, x in enumerate(w))
+        self.lattice_memory(shape, order)
         try:
-            return Lattice(shape=shape, order=order, spacing=spacing, boundary_distance=ab)
+            return Lattice(
+                shape=shape,
+                order=order,
+                spacing=spacing,
+                boundary_distance=ab,
+                neighbourhood=hood,
+                weights=weights,
+            )
+        except ModelError as e:  # neighbourhood and weights: stability is discrete's rule
+            self.fail(e.key or "lattice", str(e))
         except LatticeError as e:  # pragma: no cover - checked above
             self.fail("lattice", str(e))
+
+    def lattice_memory(self, shape: tuple[int, ...], order: int) -> None:
+        """Refuse a lattice whose arrays alone exceed the memory, before building any."""
+        parts = _bounds.lattice_bytes(shape, order)
+        wide = parts["slots"] + parts["padded"] > 4 * parts["true"]  # the range dominates
+        key = "lattice.order" if wide and order > 1 else "lattice.shape"
+        parts = {"lattice": parts["padded"] + parts["true"], "neighbourhood": parts["slots"]}
+        self.memory(key, parts, "use a smaller lattice or a shorter interaction range")
 
     # ------------------------------------------------------------- initial
     def initial(self, t: dict | None, lat: Lattice) -> Initial:
@@ -48,26 +79,30 @@ class ModelTables(Reader):
             return Initial()
         self.keys(t, "initial", _INITIAL_KEYS)
         kind = self.string(t.get("kind", "reference"), "initial.kind", INITIAL_KINDS)
-        for k, owner in _INITIAL_ONLY.items():
-            if k in t and owner != kind:
+        for k, owners in _INITIAL_ONLY.items():
+            if k in t and kind not in owners:
+                used = " or ".join(f"'{o}'" for o in owners)
                 self.warn(
-                    f"initial.{k}", f"ignored: only used with kind = '{owner}' (kind is '{kind}')"
+                    f"initial.{k}", f"ignored: only used with kind = {used} (kind is '{kind}')"
                 )
         try:
             if kind == "scaled":
                 if "factor" not in t:
                     self.fail("initial.factor", "missing; kind = 'scaled' needs factor = c")
                 return Initial(kind=kind, factor=self.number(t["factor"], "initial.factor"))
-            if kind == "random":
+            if kind in ("random", "spectral"):
                 if "amplitude" not in t:
-                    self.fail("initial.amplitude", "missing; kind = 'random' needs amplitude")
+                    self.fail("initial.amplitude", f"missing; kind = '{kind}' needs amplitude")
                 amp = self.number(t["amplitude"], "initial.amplitude", minimum=0.0)
                 seed = self.integer(t.get("seed", 0), "initial.seed", minimum=0)
-                return Initial(kind=kind, amplitude=amp, seed=seed)
+                if kind == "random":
+                    return Initial(kind=kind, amplitude=amp, seed=seed)
+                exponent = self.number(t.get("exponent", 0.0), "initial.exponent")
+                return Initial(kind=kind, amplitude=amp, seed=seed, exponent=exponent)
             if kind == "file":
                 return Initial(kind=kind, positions=self.initial_file(t, lat))
         except ModelError as e:  # pragma: no cover - checked above
-            self.fail("initial", str(e))
+            self.fail(e.key or "initial", str(e))
         return Initial()
 
     def initial_file(self, t: dict, lat: Lattice) -> np.ndarray:
@@ -112,10 +147,17 @@ class ModelTables(Reader):
         if t is None:
             return None
         self.keys(t, "fracture", _FRACTURE_KEYS)
-        # SPEC 2.4: no threshold (absent or inf) = no breaking; defects still apply
+        # no threshold (absent or inf) = no breaking; defects still apply
         s_f = self.number(
             t.get("threshold", math.inf), "fracture.threshold", positive=True, allow_inf=True
         )
+        if s_f <= 1.0:
+            self.fail(
+                "fracture.threshold",
+                f"must be > 1 (got {s_f:g}): a bond breaks when stretched beyond threshold "
+                "times its rest length, so at <= 1 every bond at rest breaks at step 1 "
+                "(at exactly 1 by rounding)",
+            )
         rho = None
         if "rho" in t:
             rho = self.number(t["rho"], "fracture.rho", minimum=0.0)
@@ -131,15 +173,16 @@ class ModelTables(Reader):
         try:
             return Fracture(threshold=s_f, rho=rho, defects=tuple(defects))
         except ModelError as e:  # pragma: no cover - checked above
-            self.fail("fracture", str(e))
+            self.fail(e.key or "fracture", str(e))
 
     def defects(self, v: Any, lat: Lattice):
         out = []
+        slots = {tuple(o) for o in lat.offsets.tolist()}
         for b, pair in enumerate(self.array(v, "fracture.defects")):
             key = f"fracture.defects[{b}]"
             pr = self.array(pair, key)
             if len(pr) != 2:
-                self.fail(key, f"a bond is a pair of indices [[i, j], [k, l]] (got {pr!r})")
+                self.fail(key, f"a bond is a pair of indices [[i, j], [k, l]] (got {_show(pr)})")
             k = self.index(pr[0], f"{key}[0]", lat.dim)
             q = self.index(pr[1], f"{key}[1]", lat.dim)
             for i, e in enumerate((k, q)):
@@ -147,12 +190,12 @@ class ModelTables(Reader):
                     self.fail(
                         f"{key}[{i}]", f"{list(e)} is not a true element of {list(lat.shape)}"
                     )
-            cheb = max(abs(a - c) for a, c in zip(k, q, strict=True))
-            if not 1 <= cheb <= lat.r:
+            if tuple(np.subtract(q, k).tolist()) not in slots:
+                cheb = max(abs(a - c) for a, c in zip(k, q, strict=True))
                 self.fail(
                     key,
                     f"{list(k)}-{list(q)} is not a bond: Chebyshev distance {cheb}, the "
-                    f"interaction range is 1..{lat.r}",
+                    f"bonds of this neighbourhood are {lat.bond_distances} apart",
                 )
             out.append((k, q))
         return out

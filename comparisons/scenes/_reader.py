@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import difflib
 import math
+import reprlib
 import warnings
 from pathlib import Path
 from typing import Any
 
 from ..errors import SceneError, SceneWarning
+from . import _bounds
 
 __all__: list[str] = []
 
@@ -36,6 +38,19 @@ class Reader:
     def warn(self, key: str, problem: str) -> None:
         """A harmless inconsistency (a key that has no effect): say so, go on."""
         warnings.warn(f"{self.file}: {key}: {problem}", SceneWarning, stacklevel=4)
+
+    def memory(self, key: str, parts: dict[str, int], advice: str) -> None:
+        """Refuse when the estimated ``parts`` (bytes by name) exceed the memory available."""
+        need = sum(parts.values())
+        avail = _bounds.available_memory()
+        if avail is None or need <= avail:
+            return
+        detail = ", ".join(f"{k} {_bounds.size_text(b)}" for k, b in parts.items() if b)
+        self.fail(
+            key,
+            f"needs about {_bounds.size_text(need)} of memory ({detail}), more than the "
+            f"{_bounds.size_text(avail)} available; {advice}",
+        )
 
     # ---------------------------------------------------------- primitives
     def keys(self, table: dict, prefix: str, allowed: tuple[str, ...]) -> None:
@@ -63,15 +78,26 @@ class Reader:
         if choices is not None and v not in choices:
             close = difflib.get_close_matches(v, choices, n=1)
             hint = f"did you mean {close[0]!r}? " if close else ""
-            self.fail(key, f"{v!r} unknown; {hint}pick one of {list(choices)}")
+            self.fail(key, f"{_show(v)} unknown; {hint}pick one of {list(choices)}")
         return v
 
-    def integer(self, v: Any, key: str, *, minimum: int | None = None) -> int:
+    def integer(
+        self, v: Any, key: str, *, minimum: int | None = None, maximum: int | None = None
+    ) -> int:
+        """An integer in ``[minimum, maximum]``; a float is refused even when whole."""
         if isinstance(v, bool) or not isinstance(v, int):
-            extra = f"; write {int(v)}" if isinstance(v, float) and v.is_integer() else ""
-            self.fail(key, f"must be an integer (got {_type(v)} {v!r}{extra})")
+            whole = isinstance(v, float) and v.is_integer()
+            if whole and (maximum is None or abs(v) <= maximum):
+                extra = f"; write {int(v)}"
+            elif whole:
+                extra = f"; at most {_bound(maximum)}"
+            else:
+                extra = ""
+            self.fail(key, f"must be an integer (got {_type(v)} {_show(v)}{extra})")
         if minimum is not None and v < minimum:
-            self.fail(key, f"must be >= {minimum} (got {v})")
+            self.fail(key, f"must be >= {minimum} (got {_show(v)})")
+        if maximum is not None and v > maximum:
+            self.fail(key, f"must be <= {_bound(maximum)} (got {_show(v)})")
         return v
 
     def number(
@@ -80,11 +106,12 @@ class Reader:
         key: str,
         *,
         minimum: float | None = None,
+        maximum: float | None = None,
         positive: bool = False,
         allow_inf: bool = False,
     ) -> float:
         if isinstance(v, bool) or not isinstance(v, int | float):
-            self.fail(key, f"must be a number (got {_type(v)} {v!r})")
+            self.fail(key, f"must be a number (got {_type(v)} {_show(v)})")
         x = float(v)
         if math.isnan(x):
             self.fail(key, "must be a number, not nan")
@@ -94,29 +121,31 @@ class Reader:
             self.fail(key, f"must be > 0 (got {x})")
         if minimum is not None and x < minimum:
             self.fail(key, f"must be >= {minimum} (got {x})")
+        if maximum is not None and x > maximum:
+            self.fail(key, f"must be <= {_bound(maximum)} (got {x:g})")
         return x
 
     def boolean(self, v: Any, key: str) -> bool:
         if not isinstance(v, bool):
-            self.fail(key, f"must be true or false (got {_type(v)} {v!r})")
+            self.fail(key, f"must be true or false (got {_type(v)} {_show(v)})")
         return v
 
     def array(self, v: Any, key: str) -> list:
         if not isinstance(v, list):
-            self.fail(key, f"must be an array (got {_type(v)} {v!r})")
+            self.fail(key, f"must be an array (got {_type(v)} {_show(v)})")
         return v
 
     def index(self, v: Any, key: str, dim: int) -> tuple[int, ...]:
         """One element index: an array of ``dim`` integers."""
         arr = self.array(v, key)
         if len(arr) != dim:
-            self.fail(key, f"an index of this {dim}D lattice has {dim} entries (got {arr!r})")
+            self.fail(key, f"an index of this {dim}D lattice has {dim} entries (got {_show(arr)})")
         return tuple(self.integer(c, f"{key}[{i}]") for i, c in enumerate(arr))
 
     def vector(self, v: Any, key: str, dim: int, what: str, where: str = "") -> tuple[float, ...]:
         arr = self.array(v, key)
         if len(arr) != dim:
-            self.fail(key, f"{what} needs {dim} component(s){where} (got {len(arr)}: {arr!r})")
+            self.fail(key, f"{what} needs {dim} component(s){where} (got {len(arr)}: {_show(arr)})")
         return tuple(self.number(c, f"{key}[{i}]") for i, c in enumerate(arr))
 
 
@@ -134,3 +163,20 @@ def _type(v: Any) -> str:
     if isinstance(v, dict):
         return "table"
     return type(v).__name__
+
+
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxdict = 3, 6, 4
+_SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = 60, 40, 40
+
+
+def _show(v: Any) -> str:
+    """``repr(v)``, cut short for values that would make a message longer than a line."""
+    return _SHORT.repr(v)
+
+
+def _bound(n: int | float) -> str:
+    """A limit in words: ``2**53`` reads better than its sixteen digits."""
+    if n == _bounds.MAX_STEP:
+        return "2**53 (= 9.0e15; counts beyond it are not exact in the kernel's clock)"
+    return f"{n:g}" if isinstance(n, float) else str(n)

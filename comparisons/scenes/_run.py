@@ -7,6 +7,7 @@ from typing import Any
 
 from discrete.lattice import Lattice
 
+from . import _bounds
 from ._reader import Reader
 from ._spec import (
     _CONTINUUM_KEYS,
@@ -37,14 +38,16 @@ class RunTables(Reader):
             self.fail("run.steps", "missing; give steps = N or until = 'equilibrium'")
         steps = until = None
         if has_steps:
-            steps = self.integer(t["steps"], "run.steps", minimum=1)
+            steps = self.integer(t["steps"], "run.steps", minimum=1, maximum=_bounds.MAX_STEP)
             for k in ("tol", "max_steps"):
                 if k in t:
                     self.warn(f"run.{k}", "ignored: only used with until = 'equilibrium'")
         else:
             until = self.string(t["until"], "run.until", ("equilibrium",))
         tol = self.number(t.get("tol", 1e-10), "run.tol", positive=True)
-        max_steps = self.integer(t.get("max_steps", 100_000), "run.max_steps", minimum=1)
+        max_steps = self.integer(
+            t.get("max_steps", 100_000), "run.max_steps", minimum=1, maximum=_bounds.MAX_STEP
+        )
         record = self.array(t.get("record", ["final"]), "run.record")
         rec: list[str] = []
         for i, r in enumerate(record):
@@ -54,7 +57,7 @@ class RunTables(Reader):
             rec.append(r)
         every = 1
         if "every" in t:
-            every = self.integer(t["every"], "run.every", minimum=1)
+            every = self.integer(t["every"], "run.every", minimum=1, maximum=_bounds.MAX_STEP)
             if "trajectory" not in rec:
                 self.warn("run.every", "ignored: only used with 'trajectory' in run.record")
         method = self.string(t.get("method", "step"), "run.method", METHODS)
@@ -101,6 +104,41 @@ class RunTables(Reader):
         return tuple(out)
 
     # ------------------------------------------------------ cross checks
+    def run_memory(self, run: RunSpec, lat: Lattice, fracture) -> None:
+        """Refuse a run whose lattice, bond tables and recorded histories exceed the memory."""
+        length = run.steps if run.steps is not None else run.max_steps
+        parts = _bounds.lattice_bytes(lat.shape, lat.order)
+        parts = {"lattice": parts["padded"] + parts["true"] + parts["slots"]}
+        slots = _bounds.n_slots(lat.dim, lat.order, lat.neighbourhood)
+        uses_bonds = fracture is not None or "energy" in run.record
+        parts["bond tables"] = (
+            _bounds.bond_bytes(lat.shape, lat.order, lat.neighbourhood) if uses_bonds else 0
+        )
+        if run.method == "direct":  # one sparse system, a row per coordinate of each element
+            parts["direct solve"] = lat.n_true * lat.dim * (slots + 1) * 12
+        else:
+            parts.update(
+                _bounds.history_bytes(
+                    lat.n_true,
+                    lat.dim,
+                    length,
+                    energy="energy" in run.record,
+                    trajectory="trajectory" in run.record,
+                    every=run.every,
+                )
+            )
+        biggest = max(parts, key=parts.__getitem__)
+        length_key = "run.steps" if run.steps is not None else "run.max_steps"
+        key, advice = {
+            "trajectory": (
+                "run.record",
+                f"the trajectory keeps {length // run.every + 2} frames of {lat.n_true} "
+                "elements: record fewer frames (a larger run.every) or drop 'trajectory'",
+            ),
+            "energy": (length_key, f"{length} steps of DEE history: run fewer steps"),
+        }.get(biggest, ("lattice.shape", "use a smaller lattice or a shorter range"))
+        self.memory(key, parts, advice)
+
     def check_starts(self, lat: Lattice, leaders, pseudo) -> None:
         if not leaders and not pseudo:
             self.fail(
@@ -108,21 +146,21 @@ class RunTables(Reader):
                 "nothing to start from: add a [[leaders]] group or run.pseudo_leader = [i, j]",
             )
         owner = {}
-        for g, (group, _) in enumerate(leaders):
+        for group, pre in leaders:
             for k in group.indices:
-                owner[lat.flat(k)] = g
+                owner[lat.flat(k)] = pre
         for i, k in enumerate(pseudo):
             f = lat.flat(k)
             if f in owner:
                 key = "run.pseudo_leader" if len(pseudo) == 1 else f"run.pseudo_leader[{i}]"
-                self.fail(key, f"{list(k)} is also a leader in leaders[{owner[f]}]")
+                self.fail(key, f"{list(k)} is also a leader in {owner[f]}")
 
     def check_run_against_model(self, run: RunSpec, leaders, fracture, pseudo) -> None:
         if run.until_equilibrium:
-            for g, (group, _) in enumerate(leaders):
+            for group, pre in leaders:
                 if group.release is None and math.isinf(group.motion.end_time):
                     self.fail(
-                        f"leaders[{g}].motion.until",
+                        f"{pre}.motion.until",
                         "run.until = 'equilibrium' needs every motion to end; give the "
                         "velocity an until = T (or a release)",
                     )
@@ -133,11 +171,9 @@ class RunTables(Reader):
                 self.fail(
                     "run.method", "'direct' needs prescribed leaders (a spontaneous start has none)"
                 )
-            for g, (group, _) in enumerate(leaders):
+            for group, pre in leaders:
                 if group.release is not None:
-                    self.fail(
-                        f"leaders[{g}].release", "method = 'direct' holds every leader; no release"
-                    )
+                    self.fail(f"{pre}.release", "method = 'direct' holds every leader; no release")
 
     # ----------------------------------------------------------- continuum
     def continuum(self, t: dict | None, lat: Lattice, leaders) -> ContinuumSpec | None:
@@ -187,9 +223,18 @@ class RunTables(Reader):
             tolerance = None
         elif "tolerance" in t:
             tolerance = self.number(t["tolerance"], "continuum.tolerance", positive=True)
+            if tolerance < _bounds.MIN_TOLERANCE:
+                self.fail(
+                    "continuum.tolerance",
+                    f"must be >= {_bounds.MIN_TOLERANCE:g} (got {tolerance:g}): FE solutions "
+                    "in double precision do not agree better than that between levels, so "
+                    "the refinement would never stop",
+                )
         degree = self.integer(t.get("degree", 2), "continuum.degree")
         if degree not in (1, 2):
             self.fail("continuum.degree", f"must be 1 or 2 (got {degree})")
+        if refine is not None:
+            self.fe_memory(ms, degree, refine)
         mindlin = None
         if "mindlin" in t:
             mindlin = self.vector(t["mindlin"], "continuum.mindlin", 5, "mindlin (a1..a5)")
@@ -207,4 +252,21 @@ class RunTables(Reader):
             degree=degree,
             mindlin=mindlin,
             force_point=force_point,
+        )
+
+    def fe_memory(self, models: list[str], degree: int, refine: int) -> None:
+        """Refuse a fixed level whose FE systems cannot fit (the level above is solved too)."""
+        if refine > 40:  # 2**80 unknowns: no need to count the bytes to say no
+            self.fail(
+                "continuum.refine",
+                f"level {refine} has more than 1e24 unknowns; levels above about 8 do not fit "
+                "any machine (each level has four times the unknowns of the one below)",
+            )
+        parts = {m: _bounds.fe_bytes(m, degree, refine + 1) for m in models}
+        dofs = max(_bounds.fe_dofs(m, degree, refine + 1) for m in models)
+        self.memory(
+            "continuum.refine",
+            parts,
+            f"level {refine} and the level above it (for the error estimate) have up to "
+            f"{dofs:.3g} unknowns; use a lower refine or a tolerance",
         )

@@ -35,13 +35,21 @@ CONTINUUM_MODELS = ("cauchy", "second_gradient", "homogenized")
 DOMAINS = ("cells", "nodes")
 LOADS = ("patch", "point")
 PLANES = ("strain", "stress")
-INITIAL_KINDS = ("reference", "scaled", "random", "file")
+INITIAL_KINDS = ("reference", "scaled", "random", "spectral", "file")
+NEIGHBOURHOODS = ("ball", "ring")
 _NAME_RE = re.compile(r"^[^./\\\x00-\x1f][^/\\\x00-\x1f]*$")
 
 _TOP_KEYS = ("name", "description", "lattice", "initial", "leaders", "fracture", "run", "continuum")
-_LATTICE_KEYS = ("shape", "order", "spacing", "boundary_distance")
-_INITIAL_KEYS = ("kind", "factor", "amplitude", "seed", "path")
-_INITIAL_ONLY = {"factor": "scaled", "amplitude": "random", "seed": "random", "path": "file"}
+_LATTICE_KEYS = ("shape", "order", "spacing", "boundary_distance", "neighbourhood", "weights")
+_INITIAL_KEYS = ("kind", "factor", "amplitude", "exponent", "seed", "path")
+#: The kinds each initial key is used by (anything else warns that it is ignored).
+_INITIAL_ONLY = {
+    "factor": ("scaled",),
+    "amplitude": ("random", "spectral"),
+    "exponent": ("spectral",),
+    "seed": ("random", "spectral"),
+    "path": ("file",),
+}
 _LEADER_KEYS = ("at", "edge", "frame", "motion", "release")
 _MOTION_KEYS = ("velocity", "until", "path")
 _FRACTURE_KEYS = ("threshold", "rho", "defects", "notch")

@@ -299,17 +299,24 @@ def test_messages_name_the_key(patch, key):
     assert info.value.key == key
 
 
-def test_model_errors_are_wrapped(monkeypatch):
-    # a discrete-side check the parser does not repeat still becomes a SceneError
-    from comparisons.scenes import _load as scenes
+@pytest.mark.parametrize(
+    ("key", "want"),
+    [("fracture.defects[0]", "fracture.defects[0]"), ("leaders[0]", "leaders[0]"), (None, "scene")],
+)
+def test_model_errors_are_wrapped_with_their_key(monkeypatch, key, want):
+    # a discrete-side check the parser does not repeat still becomes a SceneError,
+    # under the key the model error carries (never guessed from its message)
+    from comparisons.scenes import _load
 
     def boom(**kw):
-        raise discrete.ModelError("leaders[0]: something the model rejects")
+        raise discrete.ModelError("defects[0]: something the model rejects", key=key)
 
-    monkeypatch.setattr(scenes, "Model", boom)
+    monkeypatch.setattr(_load, "Model", boom)
     with pytest.raises(SceneError) as info:
         _scene(MINI)
-    assert info.value.key == "leaders[0]" and "something the model rejects" in str(info.value)
+    assert info.value.key == want and "something the model rejects" in str(info.value)
+    # the message does not repeat the key it already names
+    assert str(info.value).count("defects[0]") == 1
 
 
 def test_shipped_names_and_paths():
