@@ -143,19 +143,19 @@ def too_deep(doc: dict, limit: int = MAX_DEPTH) -> str | None:
     """Key path of the first value nested deeper than ``limit``, ``None`` if none is.
 
     Walks the document with an explicit stack, so a hostile depth cannot
-    exhaust Python's recursion on the way. Array entries keep the key of
-    their array.
+    exhaust Python's recursion on the way. The key named is where the nesting
+    starts: it stops growing inside an array or three tables down.
     """
-    stack: list[tuple[object, str, int]] = [(doc, "", 0)]
+    stack: list[tuple[object, str, int, bool]] = [(doc, "", 0, True)]
     while stack:
-        v, key, depth = stack.pop()
+        v, key, depth, grows = stack.pop()
         if depth > limit:
             return key or "scene"
         if isinstance(v, dict):
-            children = [(f"{key}.{k}" if key else str(k), c) for k, c in v.items()]
+            for k, c in v.items():
+                sub = (f"{key}.{k}" if key else str(k)) if grows else key
+                if isinstance(c, dict | list):
+                    stack.append((c, sub, depth + 1, grows and sub.count(".") < 2))
         elif isinstance(v, list):
-            children = [(key, c) for c in v]
-        else:
-            continue
-        stack.extend((c, k, depth + 1) for k, c in children if isinstance(c, dict | list))
+            stack.extend((c, key, depth + 1, False) for c in v if isinstance(c, dict | list))
     return None

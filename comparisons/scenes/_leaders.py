@@ -105,7 +105,12 @@ class LeaderTables(Reader):
                 seen.add(ki)
                 idx.append(ki)
             return tuple(idx)
-        sides = [v] if isinstance(v, str) else self.array(v, key)
+        if not isinstance(v, str | list):
+            self.fail(
+                key,
+                f"must be a side name, e.g. {kind} = 'left', or a list of them (got {_show(v)})",
+            )
+        sides = [v] if isinstance(v, str) else v
         if not sides:
             self.fail(key, "is empty; name at least one side")
         valid = ("left", "right") if lat.dim == 1 else ("left", "right", "bottom", "top")

@@ -26,11 +26,32 @@ def _expected_key(path: Path) -> str:
 
 
 def test_corpus_is_large_and_documented():
-    assert len(FILES) >= 30
+    assert len(FILES) >= 130
     assert (CORPUS / "README.md").is_file()
     keys = {_expected_key(f) for f in FILES}
-    # the categories the issue names are all present
-    for k in ("syntax", "lattice.shap", "lattice.spacing", "run.steps", "initial.path", "leaders"):
+    # the categories the corpus must cover are all present: syntax, unknown keys, types,
+    # sizes, inputs files, leaders; bounds (memory, step clock, FE level and tolerance,
+    # nesting); semantic traps (threshold, conflicting leaders); neighbourhoods
+    for k in (
+        "syntax",
+        "lattice.shap",
+        "lattice.spacing",
+        "run.steps",
+        "initial.path",
+        "leaders",
+        "lattice.shape",
+        "lattice.order",
+        "run.record",
+        "leaders[0].release",
+        "leaders[0].motion.path[1][0]",
+        "continuum.refine",
+        "continuum.tolerance",
+        "fracture.threshold",
+        "leaders[1].frame",
+        "lattice.weights",
+        "lattice.neighbourhood",
+        "initial.exponent",
+    ):
         assert k in keys, k
 
 
