@@ -1,4 +1,4 @@
-"""Scene parser (SPEC 3): every key round-trips into dataclasses; shipped scenes load and run."""
+"""Scene parser: every key round-trips into dataclasses; shipped scenes load and run."""
 
 from __future__ import annotations
 
