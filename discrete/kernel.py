@@ -33,6 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import _sliding
+
 __all__ = [
     "run_segment",
     "dee_state",
@@ -263,6 +265,7 @@ def run_segment(
     every, traj, ntraj,
     track, tol2, t_stop_min,
     tmp,
+    runs, rstart, coef, cinv, cbuf,
 ):  # fmt: skip
     """Advance the padded state ``xs`` by up to ``nsteps`` steps from time ``t0``.
 
@@ -271,8 +274,12 @@ def run_segment(
     group displacement at time ``t0 + i``; ``energy[i]`` receives the DEE of
     ``C^(t0+i)`` for ``i >= 1`` when ``energy.size > 0``; ``traj`` receives the
     true positions of every step that is a multiple of ``every`` (``ntraj[0]``
-    counts them). ``nbroken`` is indexed by flat padded index. Returns
-    ``(status, steps_done, bad_flat_index)``.
+    counts them). ``nbroken`` is indexed by flat padded index. A frame ``f``
+    with runs (``rstart[f + 1] > rstart[f]``, see :mod:`discrete._sliding`)
+    takes the sliding box sums with coefficients ``coef`` (``cinv`` the inverse
+    total weight, ``cbuf`` their scratch), then its elements with a broken bond
+    are redone slot by slot; a frame without runs takes the direct sum.
+    Returns ``(status, steps_done, bad_flat_index)``.
     """
     d = xs.shape[0]
     inv = 1.0 / slot_off.size
@@ -311,8 +318,21 @@ def run_segment(
         for f in range(1, nframes):
             lo = fstart[f]
             hi = fstart[f + 1]
+            hd = hi  # end of the direct sum
+            if rstart[f + 1] > rstart[f]:  # sliding box sums along the frame's runs
+                _sliding.sweep_runs(xs, runs, rstart[f], rstart[f + 1], coef, cinv, tmp, cbuf)
+                if use_table:
+                    for ii in range(lo, hi):
+                        k = order[ii]
+                        if nbroken[k] > 0:
+                            rk = rank[k]
+                            for c in range(d):
+                                tmp[c, ii - lo] = _centroid_slots(
+                                    xs, c, k, rk, slot_off, slot_vec, intact, is_true, rho, inv
+                                )
+                hd = lo  # done: no direct sum
             # the serial body written out here: no jitted call per frame
-            for ii in range(lo, hi):
+            for ii in range(lo, hd):
                 k = order[ii]
                 if use_table and nbroken[k] > 0:
                     rk = rank[k]

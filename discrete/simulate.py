@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _sliding
 from . import kernel as _k
 from .fracture import bonds_of, components, defect_bonds
 from .frames import segments, t_motion_end
@@ -31,6 +32,10 @@ RECORDS = ("final", "energy", "trajectory", "broken")
 
 _EMPTY_I = np.zeros(0, dtype=np.int64)
 _EMPTY_F = np.zeros(0, dtype=np.float64)
+_NO_RUNS = np.zeros((0, 5), dtype=np.int64)
+
+#: sweep frames with sliding box sums where the lattice allows it (1D, 2D)
+SLIDING = True
 
 
 class NumericalError(ArithmeticError):
@@ -267,6 +272,9 @@ def simulate(
     traj_steps = [0] if want_traj else []
     max_frame = max([1] + [int(np.diff(s.fstart).max(initial=0)) for s in segs])
     tmp = np.zeros((d, max_frame))
+    coef = _sliding.unit_ball_coefficients(r)  # the plain ball: every slot weighs 1
+    cinv = 1.0 / _sliding.coefficient_norm(coef, d)
+    cbuf = np.zeros((d, r + 1, _sliding.RUN_MAX + 2 * r))
     timings = {"compile": compile_s, "setup": 0.0, "kernel": 0.0}
     timings["setup"] = time.perf_counter() - t_setup
 
@@ -293,6 +301,11 @@ def simulate(
         fict = lat.fictitious_flat[seg.fict_follow].astype(np.int64)
         fowner = lat.fictitious_owner[seg.fict_follow].astype(np.int64)
         fshift = np.ascontiguousarray(fshift_all[:, seg.fict_follow])
+        sliding = _sliding.frame_runs(seg.order, seg.fstart, lat.strides) if SLIDING else None
+        if sliding is None:
+            order, runs, rstart = seg.order, _NO_RUNS, np.zeros(seg.fstart.size, np.int64)
+        else:
+            order, runs, rstart = sliding
         while t < seg_stop and status == _k.STATUS_DONE:
             n = min(chunk, seg_stop - t)
             times = np.arange(t, t + n + 1)
@@ -307,14 +320,14 @@ def simulate(
             tr_buf = np.zeros((n_tr, lat.n_true, d))
             ntraj = np.zeros(1, dtype=np.int64)
             args = (
-                xs, t, n, lead_flat, lead_grp, lead_x0, disp, seg.order, seg.fstart,
+                xs, t, n, lead_flat, lead_grp, lead_x0, disp, order, seg.fstart,
                 row_off, row_len, slot_off, slot_vec, slot_len, slot_in_sum, fict, fowner, fshift,
                 true_flat, n_last, is_true, rank, fr.use_table, fr.check, fr.intact, fr.nbroken,
                 fr.rho, fr.thr, fr.thr2_lo, fr.brk_rank, fr.brk_slot, fr.brk_step, fr.brk_energy,
                 fr.nbrk,
                 lat.a_b, e_buf, every if want_traj else 0, tr_buf, ntraj,
                 track, float(tol) ** 2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
-                tmp,
+                tmp, runs, rstart, coef, cinv, cbuf,
             )  # fmt: skip
             if first_call:  # compile or load from cache, measured apart from the run
                 c0 = time.perf_counter()

@@ -23,8 +23,7 @@ from discrete import (
 from discrete import Path as PathMotion
 from discrete.oracle import oracle_run
 
-_BESIDE = Path(__file__).resolve().parents[2] / "shared" / "bench" / "sweep.c"
-SWEEP_C = _BESIDE if _BESIDE.exists() else Path("/work/shared/bench/sweep.c")
+SWEEP_C = Path(__file__).resolve().parents[1] / "comparisons" / "studies" / "csweep" / "sweep.c"
 
 
 def random_scene(seed: int) -> Model:
