@@ -149,6 +149,66 @@ def frame_runs(
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _plain1(xs, k0, n, s, t, o, w, tmp, cbuf):
+    """One run of the 2D ball of radius 1: line sums, then boxes of three of them."""
+    z = uint64(0)
+    one = uint64(1)
+    if s == 1:
+        for c in range(uint64(2)):
+            base = k0 - one
+            for j in range(n + uint64(2)):
+                cbuf[c, z, j] = xs[c, base - t + j] + xs[c, base + j] + xs[c, base + t + j]
+        for c in range(uint64(2)):
+            for i in range(n):
+                bx = cbuf[c, z, i] + cbuf[c, z, i + one] + cbuf[c, z, i + uint64(2)]
+                tmp[c, o + i] = (bx - xs[c, k0 + i]) * w
+        return
+    for c in range(uint64(2)):
+        p = k0 - s
+        for j in range(n + uint64(2)):
+            cbuf[c, z, j] = xs[c, p - t] + xs[c, p] + xs[c, p + t]
+            cbuf[c, one, j] = xs[c, p]
+            p += s
+    for c in range(uint64(2)):
+        for i in range(n):
+            bx = cbuf[c, z, i] + cbuf[c, z, i + one] + cbuf[c, z, i + uint64(2)]
+            tmp[c, o + i] = (bx - cbuf[c, one, i + one]) * w
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _plain2(xs, k0, n, s, t, o, w, tmp, cbuf):
+    """One run of the 2D ball of radius 2: line sums, then boxes of five of them."""
+    z = uint64(0)
+    one = uint64(1)
+    two = uint64(2)
+    t2 = t + t
+    if s == 1:
+        for c in range(two):
+            base = k0 - two
+            for j in range(n + uint64(4)):
+                lx = xs[c, base - t2 + j] + xs[c, base - t + j] + xs[c, base + j]
+                cbuf[c, z, j] = lx + xs[c, base + t + j] + xs[c, base + t2 + j]
+        for c in range(two):
+            for i in range(n):
+                bx = cbuf[c, z, i] + cbuf[c, z, i + one] + cbuf[c, z, i + two]
+                bx += cbuf[c, z, i + uint64(3)] + cbuf[c, z, i + uint64(4)]
+                tmp[c, o + i] = (bx - xs[c, k0 + i]) * w
+        return
+    for c in range(two):
+        p = k0 - s - s
+        for j in range(n + uint64(4)):
+            lx = xs[c, p - t2] + xs[c, p - t] + xs[c, p]
+            cbuf[c, z, j] = lx + xs[c, p + t] + xs[c, p + t2]
+            cbuf[c, one, j] = xs[c, p]
+            p += s
+    for c in range(two):
+        for i in range(n):
+            bx = cbuf[c, z, i] + cbuf[c, z, i + one] + cbuf[c, z, i + two]
+            bx += cbuf[c, z, i + uint64(3)] + cbuf[c, z, i + uint64(4)]
+            tmp[c, o + i] = (bx - cbuf[c, one, i + two]) * w
+
+
+@njit(cache=True, nogil=True)
 def sweep_runs(xs, runs, a, b, coef, inv, tmp, cbuf):
     """Centroids of the elements of runs ``a .. b-1`` into ``tmp[c, offset + i]``.
 
@@ -182,12 +242,24 @@ def sweep_runs(xs, runs, a, b, coef, inv, tmp, cbuf):
     z = uint64(0)
     one = uint64(1)
     ur = uint64(nr)
+    mone = 0
+    for m in range(nr):
+        if coef[m] != 0.0:
+            mone = m + 1
+    w = coef[mone - 1] * inv
+    plain = d == 2 and nz == 1 and mone <= 2  # the ball of radius 1 or 2: written out
     for u in range(a, b):
         k0 = uint64(runs[u, 0])
         n = uint64(runs[u, 1])
         s = uint64(runs[u, 2])
         t = uint64(runs[u, 3])
         o = uint64(runs[u, 4])
+        if plain and mone == 1:
+            _plain1(xs, k0, n, s, t, o, w, tmp, cbuf)
+            continue
+        if plain:
+            _plain2(xs, k0, n, s, t, o, w, tmp, cbuf)
+            continue
         base = k0 - ur * s
         nl = n + ur + ur
         for c in range(uint64(d)):
@@ -225,7 +297,8 @@ def sweep_runs(xs, runs, a, b, coef, inv, tmp, cbuf):
                         acc += xs[c, p - m * t] + xs[c, p + m * t]
                         cbuf[c, m, j] = acc
                     p += s
-            # boxes
+        # boxes (all line sums first: a load that spans two fresh stores waits for them)
+        for c in range(uint64(d)):
             if nz > 1:
                 for i in range(n):
                     tmp[c, o + i] = -csum * cbuf[c, z, ur + i]
