@@ -206,14 +206,21 @@ def _fracture_check(
     break (squared-distance pre-filter), only such rows are rescanned with the
     exact test. The check reads positions only, so breaking while scanning
     equals applying all breaks of the step together.
+
+    Returns the *slack*: a length such that no intact bond can break before
+    some element has moved by half of it (the smallest ``thr - |x_k - x_q|``
+    over the bonds, taken against the pre-filter's lower threshold). The
+    caller skips the check while the moves since it add up to less than that.
     """
     ns = slot_off.size
     nrows = true_flat.size // n_last
     d = xs.shape[0]
     n = nbrk[0]
+    slack = np.inf
     for s in range(ns // 2, ns):
         off = slot_off[s]
         t2 = thr2_lo[s]
+        gap = t2  # smallest t2 - |x_k - x_q|^2 over the intact bonds of the slot
         for row in range(nrows):
             r0 = row * n_last
             f0 = true_flat[r0]
@@ -227,10 +234,14 @@ def _fracture_check(
                 for j in range(n_last):
                     dx = bx[j] - ax[j]
                     dy = by[j] - ay[j]
-                    hit |= (dx * dx + dy * dy > t2) & (live[j] != 0)
+                    g = t2 - (dx * dx + dy * dy) if live[j] != 0 else t2
+                    gap = min(gap, g)
+                hit = gap < 0.0
             else:
                 for j in range(n_last):
-                    hit |= (_dist2(xs, f0 + j, f0 + j + off) > t2) & (intact[s, r0 + j] != 0)
+                    g = t2 - _dist2(xs, f0 + j, f0 + j + off) if intact[s, r0 + j] != 0 else t2
+                    gap = min(gap, g)
+                hit = gap < 0.0
             if not hit:
                 continue
             for j in range(n_last):
@@ -249,7 +260,11 @@ def _fracture_check(
                         brk_step[n] = step
                         brk_energy[n] = dev * dev / (slot_len[s] * slot_len[s])
                         n += 1
+            gap = 0.0  # a row held a break: no slack for this slot this time
+        lo = np.sqrt(t2)
+        slack = min(slack, lo - np.sqrt(max(t2 - gap, 0.0)))
     nbrk[0] = n
+    return slack
 
 
 @njit(cache=True)
@@ -285,6 +300,9 @@ def run_segment(
     inv = 1.0 / slot_off.size
     nframes = fstart.size - 1
     want_energy = energy.size > 0
+    slack = -1.0  # fracture pre-filter: check at the first step of the call
+    moved = 0.0
+    mtrack = track or check  # the largest move of each step is needed
     for i in range(nsteps):
         t1 = t0 + i + 1
         guard = 0.0
@@ -310,7 +328,7 @@ def run_segment(
             if mv > move:
                 move = mv
         if hi > lo:
-            gs, mv = _write_back(xs, order, lo, hi, tmp, track)
+            gs, mv = _write_back(xs, order, lo, hi, tmp, mtrack)
             guard += gs
             if mv > move:
                 move = mv
@@ -378,8 +396,8 @@ def run_segment(
                 else:
                     for c in range(d):
                         tmp[c, ii - lo] = _centroid_rows(xs, c, k, row_off, row_len, inv)
-            if track:
-                gs, mv = _write_back(xs, order, lo, hi, tmp, track)
+            if mtrack:
+                gs, mv = _write_back(xs, order, lo, hi, tmp, mtrack)
                 guard += gs
                 if mv > move:
                     move = mv
@@ -412,8 +430,11 @@ def run_segment(
                     if not np.isfinite(xs[c, order[j]]):
                         return STATUS_NONFINITE, i + 1, order[j]
             # every position is finite: only the running sum overflowed, keep stepping
-        if check:
-            _fracture_check(
+        if check:  # moves add up to less than half the slack: no bond can have broken
+            moved += np.sqrt(move)
+        if check and 2.0 * moved >= slack:
+            moved = 0.0
+            slack = _fracture_check(
                 xs, t1, true_flat, n_last, rank, slot_off, slot_len, thr, thr2_lo, intact,
                 nbroken, a_b, brk_rank, brk_slot, brk_step, brk_energy, nbrk,
             )  # fmt: skip

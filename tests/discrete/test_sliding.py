@@ -165,3 +165,32 @@ def test_three_dimensional_lattices_keep_the_direct_sum():
     lat = Lattice((3, 3, 3))
     seg = segments(Model(lat, leaders=(LeaderGroup(((0, 0, 0),), Velocity((0.1, 0, 0))),)))[0]
     assert sl.frame_runs(seg.order, seg.fstart, lat.strides) is None
+
+
+def test_fracture_prefilter_skips_no_late_break():
+    """A slow pull breaks its first bonds many steps in: the check skipped while the moves add
+    up to less than the slack must find every break at the step the oracle finds it."""
+    m = Model(
+        Lattice((7, 6), order=2),
+        initial=Initial("random", amplitude=0.02, seed=5),
+        leaders=(
+            LeaderGroup(((6, 5), (6, 4)), Velocity((0.004, 0.003))),
+            LeaderGroup(((0, 0),), Velocity((-0.002, 0.0), until=20)),
+        ),
+        fracture=Fracture(threshold=1.04),
+    )
+    steps = 60
+    res = run(m, steps, chunk=13)
+    ora = oracle_run(m, steps)
+    assert res.broken_step.size > 0 and res.broken_step.min() > 10
+    kern = sorted(
+        (tuple(map(tuple, p)), int(s))
+        for p, s in zip(res.broken.tolist(), res.broken_step, strict=True)
+    )
+    orac = sorted(
+        ((tuple(k), tuple(q)) if k <= q else (tuple(q), tuple(k)), s)
+        for k, q, s, _ in ora["broken"]
+    )
+    kern = sorted(((a, b) if a <= b else (b, a), s) for (a, b), s in kern)
+    assert kern == orac
+    np.testing.assert_allclose(res.positions, ora["positions"], rtol=0, atol=1e-12 * 10)
