@@ -300,10 +300,24 @@ def run_segment(
     inv = 1.0 / slot_off.size
     nframes = fstart.size - 1
     want_energy = energy.size > 0
-    slack = -1.0  # fracture pre-filter: check at the first step of the call
+    # Fracture pre-filter. Within a segment a step moves every element by an average of
+    # its neighbours' moves of this or the last step (the rule is a fixed convex
+    # combination), so no element moves by more than ``bound = max(bound, leader
+    # moves)``; the bound is measured exactly at the first step and after any break
+    # (breaking changes the rule). The check is skipped while the bounds since the
+    # last check add up to less than half of its slack.
+    slack = -1.0
     moved = 0.0
-    mtrack = track or check  # the largest move of each step is needed
+    bound = 0.0
+    exact = True
+    cracked = False  # some bond is broken: the sliding frames redo such elements
+    if use_table:
+        for q in range(nbroken.size):
+            if nbroken[q] > 0:
+                cracked = True
+                break
     for i in range(nsteps):
+        mtrack = track or (check and exact)
         t1 = t0 + i + 1
         guard = 0.0
         move = 0.0
@@ -339,7 +353,7 @@ def run_segment(
             hd = hi  # end of the direct sum
             if rstart[f + 1] > rstart[f]:  # sliding box sums along the frame's runs
                 _sliding.sweep_runs(xs, runs, rstart[f], rstart[f + 1], coef, cinv, tmp, cbuf)
-                if use_table:
+                if cracked:
                     for ii in range(lo, hi):
                         k = order[ii]
                         if nbroken[k] > 0:
@@ -430,14 +444,19 @@ def run_segment(
                     if not np.isfinite(xs[c, order[j]]):
                         return STATUS_NONFINITE, i + 1, order[j]
             # every position is finite: only the running sum overflowed, keep stepping
-        if check:  # moves add up to less than half the slack: no bond can have broken
-            moved += np.sqrt(move)
+        if check:  # (move: every element's if mtrack, else the leaders')
+            bound = np.sqrt(move) if exact else max(bound, np.sqrt(move))
+            exact = False
+            moved += bound
         if check and 2.0 * moved >= slack:
             moved = 0.0
+            nb0 = nbrk[0]
             slack = _fracture_check(
                 xs, t1, true_flat, n_last, rank, slot_off, slot_len, thr, thr2_lo, intact,
                 nbroken, a_b, brk_rank, brk_slot, brk_step, brk_energy, nbrk,
             )  # fmt: skip
+            exact = nbrk[0] > nb0
+            cracked = cracked or exact
         if want_energy:
             energy[i + 1] = dee_state(
                 xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, use_table, a_b
