@@ -33,7 +33,10 @@ by slot by the caller after the runs of a frame are done.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, uint64
+from llvmlite import ir
+from numba import njit, types, uint64
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 __all__ = [
     "RUN_MAX",
@@ -42,6 +45,11 @@ __all__ = [
     "coefficient_norm",
     "frame_runs",
     "sweep_runs",
+    "THREAD_MIN_FRAME",
+    "split_runs",
+    "helper",
+    "post",
+    "finish",
 ]
 
 #: longest run; longer lines of a frame are cut into pieces of at most this many elements
@@ -347,3 +355,118 @@ def sweep_runs(xs, runs, a, b, coef, inv, tmp, cbuf):
             if nz > 1:
                 for i in range(n):
                     tmp[c, o + i] *= inv
+
+
+# ---------------------------------------------------------------- two threads
+# A frame that is large enough is swept by two threads: the caller takes the
+# runs before ``rsplit[f]``, a helper thread the rest. The helper is started
+# once per compiled call (``run_segment``) and waits for work by spinning on a
+# control array: ``ctl[0]`` is the number of the last job posted (-1: stop),
+# ``ctl[8]`` the job's frame, ``ctl[16]`` the number of the last job the
+# helper finished, ``ctl[24]`` the last job claimed (separate cache lines).
+# Whoever claims a job first sweeps it: the caller takes its own job back when
+# the helper has not started it. Each run is summed the same way whichever
+# thread takes it, so results do not depend on the thread count.
+
+#: a frame of at least this many elements is shared with the helper thread
+THREAD_MIN_FRAME = 2048
+
+
+@intrinsic
+def _load_acquire(typingctx, arr, idx):
+    sig = types.int64(arr, idx)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]])
+        return builder.load_atomic(ptr, "acquire", 8)
+
+    return sig, codegen
+
+
+@intrinsic
+def _store_release(typingctx, arr, idx, val):
+    sig = types.void(arr, idx, val)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]])
+        builder.store_atomic(args[2], ptr, "release", 8)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _claim(typingctx, arr, idx, job):
+    """Atomically ``arr[idx]: job - 1 -> job``; True for the one thread that did it."""
+    sig = types.boolean(arr, idx, job)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]])
+        prev = builder.sub(args[2], ir.Constant(args[2].type, 1))
+        res = builder.cmpxchg(ptr, prev, args[2], "acq_rel", "acquire")
+        return builder.extract_value(res, 1)
+
+    return sig, codegen
+
+
+@njit(cache=True, nogil=True)
+def post(ctl, job, f):
+    """Offer the helper's share of frame ``f`` as job number ``job``."""
+    ctl[8] = f
+    _store_release(ctl, 0, job)
+
+
+@njit(cache=True, nogil=True)
+def finish(ctl, job, xs, runs, a, b, coef, inv, tmp, cbuf):
+    """After the caller's share: take job ``job`` back if the helper has not claimed it
+    (a helper that is not running costs nothing then), else wait until it is done."""
+    if _claim(ctl, 24, job):
+        sweep_runs(xs, runs, a, b, coef, inv, tmp, cbuf)
+        return
+    while _load_acquire(ctl, 16) != job:
+        pass
+
+
+@njit(cache=True, nogil=True)
+def helper(ctl, xs, runs, rstart, rsplit, coef, inv, tmp, cbuf):
+    """The helper thread's loop: claim and sweep runs ``rsplit[f] .. rstart[f+1]-1`` of
+    each posted frame ``f``; returns when ``ctl[0] < 0``."""
+    seen = 0
+    while True:
+        job = _load_acquire(ctl, 0)
+        if job < 0:
+            return
+        if job == seen:
+            continue
+        seen = job
+        f = ctl[8]
+        if _claim(ctl, 24, job):
+            sweep_runs(xs, runs, rsplit[f], rstart[f + 1], coef, inv, tmp, cbuf)
+            _store_release(ctl, 16, job)
+
+
+def split_runs(runs: np.ndarray, rstart: np.ndarray, min_frame: int) -> np.ndarray:
+    """``rsplit``: per frame, the first run left to the helper (``rstart[f+1]``: none).
+
+    Frames of at least ``min_frame`` elements are cut where half their elements
+    are done; smaller frames stay with the caller.
+    """
+    nfr = rstart.size - 1
+    rsplit = rstart[1:].copy()
+    for f in range(nfr):
+        a, b = int(rstart[f]), int(rstart[f + 1])
+        if b - a < 2:
+            continue
+        sizes = runs[a:b, 1]
+        total = int(sizes.sum())
+        if total < min_frame:
+            continue
+        rsplit[f] = a + int(np.searchsorted(np.cumsum(sizes), total / 2.0)) + 1
+        rsplit[f] = min(rsplit[f], b - 1)
+    return rsplit.astype(np.int64)

@@ -267,7 +267,7 @@ def _fracture_check(
     return slack
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_segment(
     xs, t0, nsteps,
     lead_idx, lead_grp, lead_x0, disp,
@@ -280,7 +280,7 @@ def run_segment(
     every, traj, ntraj,
     track, tol2, t_stop_min,
     tmp,
-    runs, rstart, coef, cinv, cbuf,
+    runs, rstart, coef, cinv, cbuf, rsplit, ctl,
 ):  # fmt: skip
     """Advance the padded state ``xs`` by up to ``nsteps`` steps from time ``t0``.
 
@@ -293,7 +293,9 @@ def run_segment(
     with runs (``rstart[f + 1] > rstart[f]``, see :mod:`discrete._sliding`)
     takes the sliding box sums with coefficients ``coef`` (``cinv`` the inverse
     total weight, ``cbuf`` their scratch), then its elements with a broken bond
-    are redone slot by slot; a frame without runs takes the direct sum.
+    are redone slot by slot; a frame without runs takes the direct sum. Runs
+    from ``rsplit[f]`` on are handed to the helper thread through ``ctl`` (see
+    :func:`discrete._sliding.helper`; ``rsplit[f] == rstart[f + 1]``: none).
     Returns ``(status, steps_done, bad_flat_index)``.
     """
     d = xs.shape[0]
@@ -310,6 +312,7 @@ def run_segment(
     moved = 0.0
     bound = 0.0
     exact = True
+    job = 0  # frames handed to the helper thread
     cracked = False  # some bond is broken: the sliding frames redo such elements
     if use_table:
         for q in range(nbroken.size):
@@ -352,7 +355,15 @@ def run_segment(
             hi = fstart[f + 1]
             hd = hi  # end of the direct sum
             if rstart[f + 1] > rstart[f]:  # sliding box sums along the frame's runs
-                _sliding.sweep_runs(xs, runs, rstart[f], rstart[f + 1], coef, cinv, tmp, cbuf)
+                rs = rsplit[f]
+                if rs < rstart[f + 1]:  # the helper thread takes the runs from rs on
+                    job += 1
+                    _sliding.post(ctl, job, f)
+                _sliding.sweep_runs(xs, runs, rstart[f], rs, coef, cinv, tmp, cbuf)
+                if rs < rstart[f + 1]:
+                    _sliding.finish(
+                        ctl, job, xs, runs, rs, rstart[f + 1], coef, cinv, tmp, cbuf
+                    )  # fmt: skip
                 if cracked:
                     for ii in range(lo, hi):
                         k = order[ii]

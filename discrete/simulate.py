@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import logging
 import math
+import os
+import threading
 import time
 import warnings
 from collections.abc import Callable
@@ -36,6 +38,21 @@ _NO_RUNS = np.zeros((0, 5), dtype=np.int64)
 
 #: sweep frames with sliding box sums where the lattice allows it (1D, 2D)
 SLIDING = True
+#: share large frames with a second thread (see ``_sliding.THREAD_MIN_FRAME``): True,
+#: False, or None (automatic: two cores or more and a load that leaves one free; a
+#: helper that waits for a busy core costs more than it saves)
+THREADS: bool | None = None
+
+
+def _use_threads() -> bool:
+    if THREADS is not None:
+        return bool(THREADS)
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except OSError:  # no load average on this platform
+        load = 0.0
+    return cores >= 2 and load <= cores - 1.5
 
 
 class NumericalError(ArithmeticError):
@@ -275,12 +292,15 @@ def simulate(
     coef = _sliding.unit_ball_coefficients(r)  # the plain ball: every slot weighs 1
     cinv = 1.0 / _sliding.coefficient_norm(coef, d)
     cbuf = np.zeros((d, r + 1, _sliding.RUN_MAX + 2 * r))
+    cbuf2 = np.zeros_like(cbuf)  # the helper thread's
+    ctl = np.zeros(32, dtype=np.int64)
     timings = {"compile": compile_s, "setup": 0.0, "kernel": 0.0}
     timings["setup"] = time.perf_counter() - t_setup
 
     t = 0
     status = _k.STATUS_DONE
     first_call = True
+    helper_ready = False
     for seg in segs:
         if t >= total or status != _k.STATUS_DONE:
             break
@@ -306,6 +326,10 @@ def simulate(
             order, runs, rstart = seg.order, _NO_RUNS, np.zeros(seg.fstart.size, np.int64)
         else:
             order, runs, rstart = sliding
+        rsplit = rstart[1:].copy()  # no frame shared
+        if runs.size and _use_threads():
+            rsplit = _sliding.split_runs(runs, rstart, _sliding.THREAD_MIN_FRAME)
+        threaded = bool(np.any(rsplit < rstart[1:]))
         while t < seg_stop and status == _k.STATUS_DONE:
             n = min(chunk, seg_stop - t)
             times = np.arange(t, t + n + 1)
@@ -327,15 +351,31 @@ def simulate(
                 fr.nbrk,
                 lat.a_b, e_buf, every if want_traj else 0, tr_buf, ntraj,
                 track, float(tol) ** 2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
-                tmp, runs, rstart, coef, cinv, cbuf,
+                tmp, runs, rstart, coef, cinv, cbuf, rsplit, ctl,
             )  # fmt: skip
             if first_call:  # compile or load from cache, measured apart from the run
                 c0 = time.perf_counter()
                 _k.run_segment(*args[:2], 0, *args[3:])
                 timings["compile"] += time.perf_counter() - c0
                 first_call = False
+            hargs = (ctl, xs, runs, rstart, rsplit, coef, cinv, tmp, cbuf2)
+            if threaded and not helper_ready:  # compile or load it apart from the run
+                c0 = time.perf_counter()
+                ctl[0] = -1
+                _sliding.helper(*hargs)
+                timings["compile"] += time.perf_counter() - c0
+                helper_ready = True
             k0 = time.perf_counter()
-            status, done, bad = _k.run_segment(*args)
+            if threaded:  # one helper thread per compiled call, not per frame
+                ctl[:] = 0
+                helper = threading.Thread(target=_sliding.helper, args=hargs, daemon=True)
+                helper.start()
+            try:
+                status, done, bad = _k.run_segment(*args)
+            finally:
+                if threaded:
+                    ctl[0] = -1
+                    helper.join()
             timings["kernel"] += time.perf_counter() - k0
             if status == _k.STATUS_NONFINITE:
                 step = t + done

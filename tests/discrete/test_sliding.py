@@ -194,3 +194,51 @@ def test_fracture_prefilter_skips_no_late_break():
     kern = sorted(((a, b) if a <= b else (b, a), s) for (a, b), s in kern)
     assert kern == orac
     np.testing.assert_allclose(res.positions, ora["positions"], rtol=0, atol=1e-12 * 10)
+
+
+@pytest.fixture
+def threads(monkeypatch):
+    """Force the two-thread sweep, with a frame threshold the test chooses."""
+
+    def use(min_frame):
+        monkeypatch.setattr(sim, "THREADS", True)
+        monkeypatch.setattr(sl, "THREAD_MIN_FRAME", min_frame)
+
+    return use
+
+
+@pytest.mark.parametrize("seed", [1, 2, 5])
+def test_two_threads_equal_one_bit_for_bit(threads, seed):
+    """Every frame shared (threshold 1): multi-leader scenes with releases and breaks."""
+    m = multi_leader_scene(seed)
+    one = run(m, 12, record=("final", "energy"))
+    threads(1)
+    two = run(m, 12, record=("final", "energy"))
+    again = run(m, 12, record=("final", "energy"), chunk=5)
+    for res in (two, again):
+        np.testing.assert_array_equal(res.positions, one.positions)
+        np.testing.assert_array_equal(res.energy, one.energy)
+        assert res.broken.tolist() == one.broken.tolist()
+
+
+def test_two_threads_above_the_default_threshold(threads):
+    """Frames of 2 * THREAD_MIN_FRAME elements (rows next to a leading row) are shared."""
+    threads(sl.THREAD_MIN_FRAME)
+    n = 2 * sl.THREAD_MIN_FRAME
+    m = Model(
+        Lattice((4, n), order=1),
+        initial=Initial("random", amplitude=0.05, seed=2),
+        leaders=(LeaderGroup(tuple((0, j) for j in range(n)), Velocity((0.01, 0.02))),),
+    )
+    seg = segments(m)[0]
+    _, runs, rstart = sl.frame_runs(seg.order, seg.fstart, m.lattice.strides)
+    rsplit = sl.split_runs(runs, rstart, sl.THREAD_MIN_FRAME)
+    assert np.all(rsplit[1:] < rstart[2:])  # every frame is shared
+    two = run(m, 6)
+    sim_threads = sim.THREADS
+    sim.THREADS = False
+    try:
+        one = run(m, 6)
+    finally:
+        sim.THREADS = sim_threads
+    np.testing.assert_array_equal(two.positions, one.positions)
