@@ -9,11 +9,16 @@ its frame there, else along the first axis. Along a run of direction ``s``
 
 - the *line sums* ``C_m(p) = sum_{|b| <= m} x[p + b t]`` are built nested,
   ``C_m = C_(m-1) + x[p - m t] + x[p + m t]`` (``2r`` additions per point);
-- the box sum of radius ``m`` slides, ``B_m(i+1) = B_m(i) + (C_m(i+1+m) - C_m(i-m))``
-  (two additions per element and radius in use).
+- the box sum of radius ``m`` is ``2m + 1`` consecutive line sums. For m >= 3
+  it slides, ``B_m(i+1) = B_m(i) + (C_m(i+1+m) - C_m(i-m))`` (two additions per
+  element); for m = 1, 2 the ``2m`` additions are written out, because they
+  vectorise along the run while a sliding sum is one chain of dependent
+  additions, bound by their latency (on the machines measured, the direct
+  form is faster up to m = 2).
 
-That is about ``2r + 3`` additions per element and coordinate for the plain
-ball instead of the ``(2r+1)^2`` of a direct sum.
+That is ``2r + 3`` (r >= 3) or ``4r + 1`` (r = 1, 2: 5 and 9) additions per
+element and coordinate for the plain ball, instead of the ``(2r+1)^2`` of a
+direct sum (9 and 25).
 
 The neighbourhood is any linear combination of box sums: with coefficients
 ``c_1..c_r`` the centroid is ``sum_m c_m (B_m - x_k) / sum_m c_m ((2m+1)^d - 1)``.
