@@ -10,7 +10,8 @@ C figure its own loop timer), the ratio to C of the medians of ``repeats`` runs
 checksum agreement. A roofline estimate puts ours against the machine: the
 additions per element update of the kernel's algorithm (line sums, box sums
 and the self term: ``2r + 2r + 1`` per coordinate for the plain ball of radius
-r, against ``(2r+1)^2`` per coordinate for the naive C loop) times the
+r <= 2, ``2r + 2 + 1`` with a sliding box for r >= 3, against ``(2r+1)^2`` per
+coordinate for the naive C loop) times the
 elements, divided by the add throughput measured here with a small numba loop
 (independent scalar additions).
 
@@ -73,7 +74,7 @@ def add_throughput(n: int = 50_000_000) -> float:
 
 def adds_per_update(r: int, d: int = 2) -> tuple[int, int]:
     """Additions per element update (both coordinates): (ours, naive C)."""
-    ours = d * (2 * r + 2 * r + 1)
+    ours = d * (2 * r + (2 * r if r <= 2 else 2) + 1)
     naive = d * (2 * r + 1) ** d
     return ours, naive
 

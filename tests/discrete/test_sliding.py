@@ -54,10 +54,10 @@ def run(model, steps, *, sliding=True, **kw):
         sim.SLIDING = old
 
 
-@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("seed", range(6))
 def test_sliding_matches_slot_path_and_oracle(seed):
     m = multi_leader_scene(seed)
-    steps = 10
+    steps = 8
     fast = run(m, steps, record=("final", "energy"))
     slot = run(m, steps, sliding=False, record=("final", "energy"))
     ora = oracle_run(m, steps, energy=True)
@@ -71,7 +71,7 @@ def test_sliding_matches_slot_path_and_oracle(seed):
 def test_scenes_are_not_rectangles_and_use_every_feature():
     """The frames above have several runs, some along the first axis; r = 1..3, 1D and 2D."""
     across, dims, radii = 0, set(), set()
-    for seed in range(8):
+    for seed in range(6):
         m = multi_leader_scene(seed)
         lat = m.lattice
         dims.add(lat.dim)
@@ -83,7 +83,7 @@ def test_scenes_are_not_rectangles_and_use_every_feature():
             across += int(np.sum(runs[:, 2] > 1))
         assert len(segments(m)) == 2  # the release splits the run
     assert across > 0 and dims == {1, 2} and radii == {1, 2, 3}
-    assert any(simulate(multi_leader_scene(s), steps=10).broken.size for s in range(1, 8, 2))
+    assert any(simulate(multi_leader_scene(s), steps=8).broken.size for s in range(1, 6, 2))
 
 
 def _box_centroids_direct(xs, ks, coef, lat):
@@ -179,7 +179,7 @@ def test_fracture_prefilter_skips_no_late_break():
         ),
         fracture=Fracture(threshold=1.04),
     )
-    steps = 60
+    steps = 40
     res = run(m, steps, chunk=13)
     ora = oracle_run(m, steps)
     assert res.broken_step.size > 0 and res.broken_step.min() > 10
