@@ -35,6 +35,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import _sliding
+
 __all__ = [
     "run_segment",
     "dee_state",
@@ -237,14 +239,21 @@ def _fracture_check(
     break (squared-distance pre-filter), only such rows are rescanned with the
     exact test. The check reads positions only, so breaking while scanning
     equals applying all breaks of the step together.
+
+    Returns the *slack*: a length such that no intact bond can break before
+    some element has moved by half of it (the smallest ``thr - |x_k - x_q|``
+    over the bonds, taken against the pre-filter's lower threshold). The
+    caller skips the check while the moves since it add up to less than that.
     """
     ns = slot_off.size
     nrows = true_flat.size // n_last
     d = xs.shape[0]
     n = nbrk[0]
+    slack = np.inf
     for s in range(ns // 2, ns):
         off = slot_off[s]
         t2 = thr2_lo[s]
+        gap = t2  # smallest t2 - |x_k - x_q|^2 over the intact bonds of the slot
         for row in range(nrows):
             r0 = row * n_last
             f0 = true_flat[r0]
@@ -258,10 +267,14 @@ def _fracture_check(
                 for j in range(n_last):
                     dx = bx[j] - ax[j]
                     dy = by[j] - ay[j]
-                    hit |= (dx * dx + dy * dy > t2) & (live[j] != 0)
+                    g = t2 - (dx * dx + dy * dy) if live[j] != 0 else t2
+                    gap = min(gap, g)
+                hit = gap < 0.0
             else:
                 for j in range(n_last):
-                    hit |= (_dist2(xs, f0 + j, f0 + j + off) > t2) & (intact[s, r0 + j] != 0)
+                    g = t2 - _dist2(xs, f0 + j, f0 + j + off) if intact[s, r0 + j] != 0 else t2
+                    gap = min(gap, g)
+                hit = gap < 0.0
             if not hit:
                 continue
             for j in range(n_last):
@@ -280,10 +293,14 @@ def _fracture_check(
                         brk_step[n] = step
                         brk_energy[n] = dev * dev / (slot_len[s] * slot_len[s])
                         n += 1
+            gap = 0.0  # a row held a break: no slack for this slot this time
+        lo = np.sqrt(t2)
+        slack = min(slack, lo - np.sqrt(max(t2 - gap, 0.0)))
     nbrk[0] = n
+    return slack
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_segment(
     xs, t0, nsteps,
     lead_idx, lead_grp, lead_x0, disp,
@@ -297,6 +314,7 @@ def run_segment(
     every, traj, ntraj,
     track, tol2, t_stop_min,
     tmp,
+    runs, rstart, coef, cinv, cbuf, rsplit, ctl,
 ):  # fmt: skip
     """Advance the padded state ``xs`` by up to ``nsteps`` steps from time ``t0``.
 
@@ -305,16 +323,44 @@ def run_segment(
     group displacement at time ``t0 + i``; ``energy[i]`` receives the DEE of
     ``C^(t0+i)`` for ``i >= 1`` when ``energy.size > 0``; ``traj`` receives the
     true positions of every step that is a multiple of ``every`` (``ntraj[0]``
+<<<<<<< HEAD
     counts them). ``nbroken`` is indexed by flat padded index. ``slot_w`` are
     the slot weights and ``inv = 1 / sum w``; with ``weighted`` False every
     weight is 1 and the row sums of the box serve. ``pair_off``, ``pair_len``: the
     first-neighbour pairs of the DEE that are no slot (see :func:`dee_state`).
+=======
+    counts them). ``nbroken`` is indexed by flat padded index. A frame ``f``
+    with runs (``rstart[f + 1] > rstart[f]``, see :mod:`discrete._sliding`)
+    takes the sliding box sums with coefficients ``coef`` (``cinv`` the inverse
+    total weight, ``cbuf`` their scratch), then its elements with a broken bond
+    are redone slot by slot; a frame without runs takes the direct sum. Runs
+    from ``rsplit[f]`` on are handed to the helper thread through ``ctl`` (see
+    :func:`discrete._sliding.helper`; ``rsplit[f] == rstart[f + 1]``: none).
+>>>>>>> wave-discrete-kernel
     Returns ``(status, steps_done, bad_flat_index)``.
     """
     d = xs.shape[0]
     nframes = fstart.size - 1
     want_energy = energy.size > 0
+    # Fracture pre-filter. Within a segment a step moves every element by an average of
+    # its neighbours' moves of this or the last step (the rule is a fixed convex
+    # combination), so no element moves by more than ``bound = max(bound, leader
+    # moves)``; the bound is measured exactly at the first step and after any break
+    # (breaking changes the rule). The check is skipped while the bounds since the
+    # last check add up to less than half of its slack.
+    slack = -1.0
+    moved = 0.0
+    bound = 0.0
+    exact = True
+    job = 0  # frames handed to the helper thread
+    cracked = False  # some bond is broken: the sliding frames redo such elements
+    if use_table:
+        for q in range(nbroken.size):
+            if nbroken[q] > 0:
+                cracked = True
+                break
     for i in range(nsteps):
+        mtrack = track or (check and exact)
         t1 = t0 + i + 1
         guard = 0.0
         move = 0.0
@@ -339,7 +385,7 @@ def run_segment(
             if mv > move:
                 move = mv
         if hi > lo:
-            gs, mv = _write_back(xs, order, lo, hi, tmp, track)
+            gs, mv = _write_back(xs, order, lo, hi, tmp, mtrack)
             guard += gs
             if mv > move:
                 move = mv
@@ -347,8 +393,30 @@ def run_segment(
         for f in range(1, nframes):
             lo = fstart[f]
             hi = fstart[f + 1]
+            hd = hi  # end of the direct sum
+            if rstart[f + 1] > rstart[f]:  # sliding box sums along the frame's runs
+                rs = rsplit[f]
+                if rs < rstart[f + 1]:  # the helper thread takes the runs from rs on
+                    job += 1
+                    _sliding.post(ctl, job, f)
+                _sliding.sweep_runs(xs, runs, rstart[f], rs, coef, cinv, tmp, cbuf)
+                if rs < rstart[f + 1]:
+                    _sliding.finish(
+                        ctl, job, xs, runs, rs, rstart[f + 1], coef, cinv, tmp, cbuf
+                    )  # fmt: skip
+                if cracked:
+                    for ii in range(lo, hi):
+                        k = order[ii]
+                        if nbroken[k] > 0:
+                            rk = rank[k]
+                            for c in range(d):
+                                tmp[c, ii - lo] = _centroid_slots(
+                                    xs, c, k, rk, slot_off, slot_w, slot_vec, intact, is_true,
+                                    rho, inv,
+                                )  # fmt: skip
+                hd = lo  # done: no direct sum
             # the serial body written out here: no jitted call per frame
-            for ii in range(lo, hi):
+            for ii in range(lo, hd):
                 k = order[ii]
                 if use_table and nbroken[k] > 0:
                     rk = rank[k]
@@ -397,8 +465,8 @@ def run_segment(
                 else:
                     for c in range(d):
                         tmp[c, ii - lo] = _centroid_rows(xs, c, k, row_off, row_len, inv)
-            if track:
-                gs, mv = _write_back(xs, order, lo, hi, tmp, track)
+            if mtrack:
+                gs, mv = _write_back(xs, order, lo, hi, tmp, mtrack)
                 guard += gs
                 if mv > move:
                     move = mv
@@ -431,11 +499,19 @@ def run_segment(
                     if not np.isfinite(xs[c, order[j]]):
                         return STATUS_NONFINITE, i + 1, order[j]
             # every position is finite: only the running sum overflowed, keep stepping
-        if check:
-            _fracture_check(
+        if check:  # (move: every element's if mtrack, else the leaders')
+            bound = np.sqrt(move) if exact else max(bound, np.sqrt(move))
+            exact = False
+            moved += bound
+        if check and 2.0 * moved >= slack:
+            moved = 0.0
+            nb0 = nbrk[0]
+            slack = _fracture_check(
                 xs, t1, true_flat, n_last, rank, slot_off, slot_len, thr, thr2_lo, intact,
                 nbroken, a_b, brk_rank, brk_slot, brk_step, brk_energy, nbrk,
             )  # fmt: skip
+            exact = nbrk[0] > nb0
+            cracked = cracked or exact
         if want_energy:
             energy[i + 1] = dee_state(
                 xs, true_flat, n_last, slot_off, slot_len, slot_in_sum, intact, use_table, a_b,

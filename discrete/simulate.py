@@ -12,6 +12,8 @@ from __future__ import annotations
 import itertools
 import logging
 import math
+import os
+import threading
 import time
 import warnings
 from collections.abc import Callable
@@ -19,10 +21,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _sliding
 from . import kernel as _k
 from .fracture import bonds_of, components, defect_bonds
 from .frames import segments, t_motion_end
 from .model import Model, ModelError
+from .stencil import box_coefficients, ring_weights
 
 __all__ = ["Result", "simulate", "NumericalError", "RECORDS"]
 
@@ -32,6 +36,25 @@ RECORDS = ("final", "energy", "trajectory", "broken")
 
 _EMPTY_I = np.zeros(0, dtype=np.int64)
 _EMPTY_F = np.zeros(0, dtype=np.float64)
+_NO_RUNS = np.zeros((0, 5), dtype=np.int64)
+
+#: sweep frames with sliding box sums where the lattice allows it (1D, 2D)
+SLIDING = True
+#: share large frames with a second thread (see ``_sliding.THREAD_MIN_FRAME``): True,
+#: False, or None (automatic: two cores or more and a load that leaves one free; a
+#: helper that waits for a busy core costs more than it saves)
+THREADS: bool | None = None
+
+
+def _use_threads() -> bool:
+    if THREADS is not None:
+        return bool(THREADS)
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except OSError:  # no load average on this platform
+        load = 0.0
+    return cores >= 2 and load <= cores - 1.5
 
 
 class NumericalError(ArithmeticError):
@@ -292,12 +315,19 @@ def simulate(
     traj_steps = [0] if want_traj else []
     max_frame = max([1] + [int(np.diff(s.fstart).max(initial=0)) for s in segs])
     tmp = np.zeros((d, max_frame))
+    # the neighbourhood as a sum of centred boxes (the plain ball: c_r = 1, others 0)
+    coef = np.asarray(box_coefficients(ring_weights(r, lat.neighbourhood, lat.weights), r))
+    cinv = 1.0 / _sliding.coefficient_norm(coef, d)
+    cbuf = np.zeros((d, r + 1, _sliding.RUN_MAX + 2 * r))
+    cbuf2 = np.zeros_like(cbuf)  # the helper thread's
+    ctl = np.zeros(32, dtype=np.int64)
     timings = {"compile": compile_s, "setup": 0.0, "kernel": 0.0}
     timings["setup"] = time.perf_counter() - t_setup
 
     t = 0
     status = _k.STATUS_DONE
     first_call = True
+    helper_ready = False
     for seg in segs:
         if t >= total or status != _k.STATUS_DONE:
             break
@@ -318,6 +348,15 @@ def simulate(
         fict = lat.fictitious_flat[seg.fict_follow].astype(np.int64)
         fowner = lat.fictitious_owner[seg.fict_follow].astype(np.int64)
         fshift = np.ascontiguousarray(fshift_all[:, seg.fict_follow])
+        sliding = _sliding.frame_runs(seg.order, seg.fstart, lat.strides) if SLIDING else None
+        if sliding is None:
+            order, runs, rstart = seg.order, _NO_RUNS, np.zeros(seg.fstart.size, np.int64)
+        else:
+            order, runs, rstart = sliding
+        rsplit = rstart[1:].copy()  # no frame shared
+        if runs.size and _use_threads():
+            rsplit = _sliding.split_runs(runs, rstart, _sliding.THREAD_MIN_FRAME)
+        threaded = bool(np.any(rsplit < rstart[1:]))
         while t < seg_stop and status == _k.STATUS_DONE:
             n = min(chunk, seg_stop - t)
             times = np.arange(t, t + n + 1)
@@ -332,7 +371,7 @@ def simulate(
             tr_buf = np.zeros((n_tr, lat.n_true, d))
             ntraj = np.zeros(1, dtype=np.int64)
             args = (
-                xs, t, n, lead_flat, lead_grp, lead_x0, disp, seg.order, seg.fstart,
+                xs, t, n, lead_flat, lead_grp, lead_x0, disp, order, seg.fstart,
                 row_off, row_len, slot_off, slot_vec, slot_len, slot_in_sum, slot_w, weighted, inv,
                 pair_off, pair_len, fict, fowner, fshift,
                 true_flat, n_last, is_true, rank, fr.use_table, fr.check, fr.intact, fr.nbroken,
@@ -340,15 +379,31 @@ def simulate(
                 fr.nbrk,
                 lat.a_b, e_buf, every if want_traj else 0, tr_buf, ntraj,
                 track, float(tol) ** 2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
-                tmp,
+                tmp, runs, rstart, coef, cinv, cbuf, rsplit, ctl,
             )  # fmt: skip
             if first_call:  # compile or load from cache, measured apart from the run
                 c0 = time.perf_counter()
                 _k.run_segment(*args[:2], 0, *args[3:])
                 timings["compile"] += time.perf_counter() - c0
                 first_call = False
+            hargs = (ctl, xs, runs, rstart, rsplit, coef, cinv, tmp, cbuf2)
+            if threaded and not helper_ready:  # compile or load it apart from the run
+                c0 = time.perf_counter()
+                ctl[0] = -1
+                _sliding.helper(*hargs)
+                timings["compile"] += time.perf_counter() - c0
+                helper_ready = True
             k0 = time.perf_counter()
-            status, done, bad = _k.run_segment(*args)
+            if threaded:  # one helper thread per compiled call, not per frame
+                ctl[:] = 0
+                helper = threading.Thread(target=_sliding.helper, args=hargs, daemon=True)
+                helper.start()
+            try:
+                status, done, bad = _k.run_segment(*args)
+            finally:
+                if threaded:
+                    ctl[0] = -1
+                    helper.join()
             timings["kernel"] += time.perf_counter() - k0
             if status == _k.STATUS_NONFINITE:
                 step = t + done
