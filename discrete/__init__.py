@@ -12,6 +12,7 @@ from .fracture import components
 from .lattice import Lattice, LatticeError
 from .leaders import LeaderGroup, MotionError, Path, Still, Velocity
 from .model import Fracture, Initial, Model, ModelError
+from .rules import direct_possible, equilibrium_residual, padded_with_leaders, prescribed_at
 from .simulate import NumericalError, Result, simulate
 from .spectral import spectral_field
 from .stencil import Stencil, box_coefficients, stencil_of
@@ -40,4 +41,8 @@ __all__ = [
     "ModelError",
     "LatticeError",
     "MotionError",
+    "prescribed_at",
+    "direct_possible",
+    "padded_with_leaders",
+    "equilibrium_residual",
 ]

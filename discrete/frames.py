@@ -15,6 +15,7 @@ import numpy as np
 
 from .lattice import Lattice
 from .model import Model
+from .rules import prescribed_at
 
 __all__ = ["Segment", "segments", "frame_index", "t_motion_end"]
 
@@ -73,7 +74,7 @@ def segments(model: Model) -> list[Segment]:
     for begin, end in zip(bounds[:-1], bounds[1:], strict=True):
         prescribed, pseudo = [], list(base_pseudo)
         for g, grp in enumerate(model.leaders):
-            if grp.release is None or grp.release >= end:
+            if prescribed_at(grp, end):
                 prescribed.append(g)
             else:  # released at or before `begin`
                 pseudo.extend(int(f) for f in _group_flat(model, g) if lat.padded_is_true[f])
