@@ -9,8 +9,6 @@ from ._cache import (
     CACHE_ENV,
     FECache,
     FEValues,
-    code_version,
-    default_cache_dir,
     solve_key,
 )
 from ._compare import (
@@ -80,13 +78,17 @@ from ._runcache import (
     cached_run,
     model_key,
 )
+from ._store import (
+    DamagedEntry,
+    Store,
+    content_key,
+    entry_checksum,
+)
 
 __all__ = [
     "CACHE_ENV",
     "FEValues",
     "FECache",
-    "default_cache_dir",
-    "code_version",
     "solve_key",
     "RADIUS",
     "MAX_LEVEL",
@@ -143,4 +145,8 @@ __all__ = [
     "cache_root",
     "model_key",
     "cached_run",
+    "DamagedEntry",
+    "Store",
+    "content_key",
+    "entry_checksum",
 ]

@@ -1,109 +1,46 @@
-"""On-disk cache of finite-element results (SPEC 8).
+"""Finite-element results in the cache (the ``fe`` namespace of :mod:`._store`).
 
 A finite-element solve is identified by what determines its numbers: the
 continuum problem (domain, loads, material), the model, element degree and
-mesh level, the points it is evaluated at, and the code that computes it
-(package version + a hash of every ``continuum/*.py`` source). The key is the
-SHA-256 of a canonical JSON of those parts, so changing any of them -- a
-leader displacement, the patch width, a line of a solver -- misses.
+mesh level, the points it is evaluated at, and the ``continuum`` code version.
+:func:`solve_key` hashes those parts, so changing any of them -- a leader
+displacement, the patch width, a line of a solver -- misses.
 
-What is stored is plain data in one ``.npz`` per key: the displacement at the
-probe points, the mesh (vertices, triangles) with the displacement at its
-vertices for plots, and a JSON string of metadata (DOFs, energy, timings,
-solver info). No skfem object is pickled, so a cache file is safe to load and
-survives library upgrades. Files are written to a temporary name and moved
-into place, so concurrent runs never see half a file.
-
-Location: ``$CENTROID_FE_CACHE`` if set, else ``.cache/centroid-fe`` under the
-current directory (git-ignored).
+What is stored is plain data: the displacement at the probe points, the mesh
+(vertices, triangles) with the displacement at its vertices for plots, and the
+metadata (DOFs, energy, timings, solver info). No skfem object is pickled, so
+an entry is safe to load and survives library upgrades. A read checks the
+shapes against each other and against the number of probe points asked for.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
-import logging
-import os
-import tempfile
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..io import json_ready
+from ._store import CACHE_ENV, DamagedEntry, Store, content_key, expect_shape, finite_float
 
 __all__ = [
     "CACHE_ENV",
     "FEValues",
     "FECache",
-    "default_cache_dir",
-    "code_version",
     "solve_key",
 ]
 
-log = logging.getLogger(__name__)
-
-CACHE_ENV = "CENTROID_FE_CACHE"
-_FORMAT = 1
-
-
-def default_cache_dir() -> Path:
-    """``$CENTROID_FE_CACHE`` or ``./.cache/centroid-fe``."""
-    env = os.environ.get(CACHE_ENV)
-    return Path(env) if env else Path.cwd() / ".cache" / "centroid-fe"
-
-
-@lru_cache(maxsize=1)
-def code_version() -> str:
-    """Package version plus a hash of the ``continuum`` sources, e.g. ``0.1.0+3fa2...``."""
-    import continuum
-
-    try:
-        from importlib.metadata import version
-
-        pkg = version("centroid-fe")
-    except Exception:  # noqa: BLE001 - not installed: the source hash still decides
-        pkg = "0+unknown"
-    h = hashlib.sha256()
-    for path in sorted(Path(continuum.__file__).parent.glob("*.py")):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
-    return f"{pkg}+{h.hexdigest()[:16]}"
-
-
-def _canonical(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        d = {f.name: _canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-        return {"__type__": type(obj).__name__, **d}
-    if isinstance(obj, dict):
-        return {str(k): _canonical(v) for k, v in sorted(obj.items())}
-    if isinstance(obj, list | tuple):
-        return [_canonical(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return {
-            "__array__": hashlib.sha256(np.ascontiguousarray(obj).tobytes()).hexdigest(),
-            "shape": list(obj.shape),
-            "dtype": str(obj.dtype),
-        }
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float):
-        return repr(obj)  # exact round trip, and nan/inf are representable
-    return obj
+_MESH = ("mesh_points", "mesh_triangles", "mesh_u")
 
 
 def solve_key(**parts: Any) -> str:
-    """SHA-256 hex key of the given parts plus :func:`code_version`.
+    """Key of a finite-element solve: SHA-256 of ``parts`` and the ``continuum`` code version.
 
     Parts are dataclasses (problem, material), strings, numbers and arrays
     (hashed by content, shape and dtype).
     """
-    payload = {"format": _FORMAT, "code": code_version(), **parts}
-    text = json.dumps(_canonical(payload), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()
+    return content_key("continuum", **parts)
 
 
 @dataclass
@@ -161,80 +98,90 @@ class FEValues:
 
 
 class FECache:
-    """Directory of cached :class:`FEValues`, one ``<key>.npz`` each.
+    """The cached :class:`FEValues`, one entry per :func:`solve_key`.
 
     Parameters
     ----------
     root : path, optional
-        Cache directory; default :func:`default_cache_dir`.
+        Cache root (entries go to ``<root>/fe``); default
+        :func:`comparisons.engine.cache_root`.
     enabled : bool
         ``False`` makes :meth:`get` always miss and :meth:`put` a no-op
         (``--no-cache``).
     """
 
     def __init__(self, root: str | Path | None = None, *, enabled: bool = True) -> None:
-        self.root = Path(root) if root is not None else default_cache_dir()
+        self.store = Store("fe", root, enabled=enabled)
+        self.root = self.store.root
         self.enabled = enabled
-        self.hits = 0
-        self.misses = 0
+
+    @property
+    def hits(self) -> int:
+        return self.store.hits
+
+    @property
+    def misses(self) -> int:
+        return self.store.misses
 
     def path(self, key: str) -> Path:
-        return self.root / f"{key}.npz"
+        return self.store.path(key)
 
-    def get(self, key: str) -> FEValues | None:
-        """The cached values for ``key``, or ``None`` (a damaged file counts as a miss)."""
-        if not self.enabled:
-            self.misses += 1
-            return None
-        path = self.path(key)
-        if not path.is_file():
-            self.misses += 1
-            return None
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                meta = json.loads(str(z["meta"]))
-                extra = {name: z[f"extra_{name}"] for name in meta.get("extra", [])}
-                out = FEValues(
-                    model=meta["model"],
-                    level=int(meta["level"]),
-                    values=z["values"],
-                    ndofs=int(meta["ndofs"]),
-                    energy=float(meta["energy"]),
-                    timings=meta.get("timings", {}),
-                    info=meta.get("info", {}),
-                    mesh_points=z["mesh_points"] if "mesh_points" in z else None,
-                    mesh_triangles=z["mesh_triangles"] if "mesh_triangles" in z else None,
-                    mesh_u=z["mesh_u"] if "mesh_u" in z else None,
-                    extra=extra,
-                    cached=True,
-                )
-        except (OSError, ValueError, KeyError) as e:
-            log.warning("ignoring unreadable cache file %s (%s)", path, e)
-            self.misses += 1
-            return None
-        self.hits += 1
-        return out
+    def get(self, key: str, *, n_values: int | None = None) -> FEValues | None:
+        """The cached values for ``key``, or ``None`` (a damaged entry counts as a miss).
 
-    def put(self, key: str, values: FEValues) -> None:
-        """Store ``values`` under ``key`` atomically (temp file + ``os.replace``)."""
-        if not self.enabled:
-            return
-        self.root.mkdir(parents=True, exist_ok=True)
-        arrays: dict[str, np.ndarray] = {
-            "values": np.asarray(values.values, dtype=float),
-            "meta": np.array(json.dumps(values.meta())),
-        }
-        for name in ("mesh_points", "mesh_triangles", "mesh_u"):
-            v = getattr(values, name)
-            if v is not None:
-                arrays[name] = np.asarray(v)
+        ``n_values`` is the number of probe points the caller evaluates at; an
+        entry with another number of values is damaged.
+        """
+        found = self.store.get(key, lambda arrays, meta: _check(arrays, meta, n_values))
+        if found is None:
+            return None
+        arrays, meta = found
+        return FEValues(
+            model=meta["model"],
+            level=int(meta["level"]),
+            values=arrays["values"],
+            ndofs=int(meta["ndofs"]),
+            energy=float(meta["energy"]),
+            timings=meta["timings"],
+            info=meta["info"],
+            mesh_points=arrays.get("mesh_points"),
+            mesh_triangles=arrays.get("mesh_triangles"),
+            mesh_u=arrays.get("mesh_u"),
+            extra={name: arrays[f"extra_{name}"] for name in meta["extra"]},
+            cached=True,
+        )
+
+    def put(self, key: str, values: FEValues) -> bool:
+        """Store ``values`` under ``key``; False when the cache is off or cannot be written."""
+        arrays: dict[str, np.ndarray] = {"values": np.asarray(values.values, dtype=float)}
+        mesh = (values.mesh_points, values.mesh_triangles, values.mesh_u)
+        if all(v is not None for v in mesh):
+            arrays.update({name: np.asarray(v) for name, v in zip(_MESH, mesh, strict=True)})
         for name, v in values.extra.items():
             arrays[f"extra_{name}"] = np.asarray(v, dtype=float)
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".npz", dir=self.root)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.replace(tmp, self.path(key))
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        return self.store.put(key, arrays, values.meta())
+
+
+def _check(arrays: dict[str, np.ndarray], meta: dict, n_values: int | None) -> None:
+    """Raise :class:`DamagedEntry` unless the entry is a whole, consistent FE result."""
+    for name in ("model", "level", "ndofs", "energy", "timings", "info", "extra"):
+        if name not in meta:
+            raise DamagedEntry(f"metadata has no {name!r}")
+    if not isinstance(meta["model"], str) or not isinstance(meta["extra"], list):
+        raise DamagedEntry("metadata 'model' or 'extra' has the wrong type")
+    for name in ("level", "ndofs"):
+        if isinstance(meta[name], bool) or not isinstance(meta[name], int):
+            raise DamagedEntry(f"metadata {name!r} = {meta[name]!r} is not an integer")
+    finite_float(meta["energy"], "energy")
+    expect_shape(arrays, "values", (n_values, 2))
+    present = [name for name in _MESH if name in arrays]
+    if present:
+        pts = expect_shape(arrays, "mesh_points", (None, 2))
+        expect_shape(arrays, "mesh_u", pts.shape)
+        tri = expect_shape(arrays, "mesh_triangles", (None, 3))
+        if not np.issubdtype(tri.dtype, np.integer) or (
+            tri.size and (tri.min() < 0 or tri.max() >= len(pts))
+        ):
+            raise DamagedEntry("mesh_triangles are not vertex indices of mesh_points")
+    for name in meta["extra"]:
+        expect_shape(arrays, f"extra_{name}", (None, 2))

@@ -1,34 +1,27 @@
-"""On-disk cache of discrete runs for the report (content hash + code version).
+"""Discrete runs in the cache (the ``discrete`` namespace of :mod:`._store`).
 
 A run is keyed by everything that determines its output: the model (lattice,
 initial configuration incl. any file positions, leaders, pseudo-leaders,
-fracture), the stepping arguments, and the code version (package version plus
-a hash of the ``discrete/*.py`` sources). Changing a scene or the kernel misses
-the cache; rerunning the report hits it. Entries are ``.npz`` files of plain
-arrays (no pickles), written atomically.
-
-The cache directory is ``$CENTROID_FE_CACHE/discrete`` or
-``.cache/centroid-fe/discrete`` under the working directory (git-ignored).
+fracture), the stepping arguments, and the ``discrete`` code version. Changing
+a scene or the kernel misses the cache; rerunning the report hits it. A read
+checks every array's shape against the model's lattice.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
-import logging
-import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["RunRecord", "cache_root", "code_version", "model_key", "cached_run"]
+from ._store import DamagedEntry, Store, cache_root, content_key, expect_shape, finite_float
 
-log = logging.getLogger(__name__)
+if TYPE_CHECKING:  # pragma: no cover
+    from discrete import Model, Result
+
+__all__ = ["RunRecord", "cache_root", "model_key", "cached_run"]
 
 _ARRAYS = (
     "positions",
@@ -83,91 +76,97 @@ class RunRecord:
     cached: bool = False
 
     @classmethod
-    def from_result(cls, result: Any, seconds: float) -> RunRecord:
-        """From a ``discrete.Result`` (attributes read by name, missing ones None)."""
-        kw = {name: getattr(result, name, None) for name in _ARRAYS}
+    def from_result(cls, result: Result, seconds: float) -> RunRecord:
+        """What the report keeps of a ``discrete.Result``."""
         return cls(
-            t=int(getattr(result, "t", 0)),
-            split=bool(getattr(result, "split", False)),
-            equilibrium_reached=getattr(result, "equilibrium_reached", None),
+            positions=np.asarray(result.positions),
+            t=int(result.t),
+            energy=_array_or_none(result.energy),
+            broken=np.asarray(result.broken),
+            broken_step=np.asarray(result.broken_step),
+            broken_energy=np.asarray(result.broken_energy),
+            trajectory=_array_or_none(result.trajectory),
+            trajectory_steps=_array_or_none(result.trajectory_steps),
+            intact=_array_or_none(result.intact),
+            split=bool(result.split),
+            equilibrium_reached=result.equilibrium_reached,
             seconds=float(seconds),
-            **{k: (None if v is None else np.asarray(v)) for k, v in kw.items()},
         )
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The recorded arrays by name (those that are None left out)."""
+        out = {
+            "positions": self.positions,
+            "energy": self.energy,
+            "broken": self.broken,
+            "broken_step": self.broken_step,
+            "broken_energy": self.broken_energy,
+            "trajectory": self.trajectory,
+            "trajectory_steps": self.trajectory_steps,
+            "intact": self.intact,
+        }
+        return {name: np.asarray(v) for name, v in out.items() if v is not None}
 
-def cache_root() -> Path:
-    """``$CENTROID_FE_CACHE`` or ``./.cache/centroid-fe``."""
-    env = os.environ.get("CENTROID_FE_CACHE")
-    return Path(env) if env else Path.cwd() / ".cache" / "centroid-fe"
-
-
-@lru_cache(maxsize=1)
-def code_version() -> str:
-    """Package version + SHA-256 of the ``discrete`` sources (the code that makes a run)."""
-    import discrete
-
-    try:
-        from importlib.metadata import version
-
-        pkg = version("centroid-fe")
-    except Exception:  # pragma: no cover - not installed
-        pkg = "unknown"
-    h = hashlib.sha256()
-    for path in sorted(Path(discrete.__file__).parent.glob("*.py")):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
-    return f"{pkg}+{h.hexdigest()[:16]}"
+    def meta(self) -> dict:
+        return {
+            "t": int(self.t),
+            "split": bool(self.split),
+            "equilibrium_reached": self.equilibrium_reached,
+            "seconds": float(self.seconds),
+        }
 
 
-def model_key(model: Any, **kwargs: Any) -> str:
-    """Hex digest naming a run of ``model`` with ``kwargs`` under the current code."""
-    h = hashlib.sha256()
-    h.update(code_version().encode())
-    h.update(repr(model).encode())
-    init = getattr(model, "initial", None)
-    pos = getattr(init, "positions", None)
-    if pos is not None:
-        h.update(np.ascontiguousarray(np.asarray(pos, dtype=float)).tobytes())
-    h.update(json.dumps(kwargs, sort_keys=True, default=repr).encode())
-    return h.hexdigest()[:32]
+def _array_or_none(v: Any) -> np.ndarray | None:
+    return None if v is None else np.asarray(v)
 
 
-def _load(path: Path) -> RunRecord:
-    with np.load(path, allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        arrays = {name: (z[name] if name in z.files else None) for name in _ARRAYS}
-    eq = meta.get("equilibrium_reached")
-    return RunRecord(
-        t=int(meta["t"]),
-        split=bool(meta["split"]),
-        equilibrium_reached=None if eq is None else bool(eq),
-        seconds=float(meta["seconds"]),
-        cached=True,
-        **arrays,
-    )
+def model_key(model: Model, **kwargs: Any) -> str:
+    """Hex key naming a run of ``model`` with ``kwargs`` under the current ``discrete`` code."""
+    return content_key("discrete", model=model, run=kwargs)
 
 
-def _store(path: Path, rec: RunRecord) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    meta = {
-        "t": rec.t,
-        "split": rec.split,
-        "equilibrium_reached": rec.equilibrium_reached,
-        "seconds": rec.seconds,
-    }
-    arrays = {n: getattr(rec, n) for n in _ARRAYS if getattr(rec, n) is not None}
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".npz", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, meta=np.array(json.dumps(meta)), **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+_STORES: dict[Path, Store] = {}
+
+
+def _store(root: Path | None) -> Store:
+    """One store per cache root and process, so an unwritable root warns once."""
+    root = Path(root) if root is not None else cache_root()
+    if root not in _STORES:
+        _STORES[root] = Store("discrete", root, compressed=True)
+    return _STORES[root]
+
+
+def _check(model: Model, arrays: dict[str, np.ndarray], meta: dict) -> None:
+    """Raise :class:`DamagedEntry` unless the entry fits a run of ``model``."""
+    lat = model.lattice
+    d = lat.dim
+    unknown = set(arrays) - set(_ARRAYS)
+    if unknown:
+        raise DamagedEntry(f"unexpected arrays {sorted(unknown)}")
+    t = meta.get("t")
+    if isinstance(t, bool) or not isinstance(t, int) or t < 0:
+        raise DamagedEntry(f"t = {t!r} is not a step number")
+    if not isinstance(meta.get("split"), bool):
+        raise DamagedEntry("metadata 'split' is not a bool")
+    if meta.get("equilibrium_reached") not in (None, True, False):
+        raise DamagedEntry("metadata 'equilibrium_reached' is not a bool or null")
+    finite_float(meta.get("seconds"), "seconds")
+    expect_shape(arrays, "positions", (*lat.shape, d))
+    if "energy" in arrays:
+        expect_shape(arrays, "energy", (None,))
+    if "broken" in arrays or "broken_step" in arrays or "broken_energy" in arrays:
+        m = len(expect_shape(arrays, "broken", (None, 2, d)))
+        expect_shape(arrays, "broken_step", (m,))
+        expect_shape(arrays, "broken_energy", (m,))
+    if "trajectory" in arrays or "trajectory_steps" in arrays:
+        n = len(expect_shape(arrays, "trajectory", (None, *lat.shape, d)))
+        expect_shape(arrays, "trajectory_steps", (n,))
+    if "intact" in arrays:
+        expect_shape(arrays, "intact", (lat.n_true, lat.n_slots))
 
 
 def cached_run(
-    model: Any,
+    model: Model,
     compute: Callable[[], RunRecord],
     *,
     use_cache: bool = True,
@@ -184,16 +183,24 @@ def cached_run(
     use_cache : bool
         ``False`` recomputes and overwrites the entry.
     root : Path, optional
-        Cache root (default :func:`cache_root`).
+        Cache root (default :func:`cache_root`); entries go to ``<root>/discrete``.
     **kwargs
         The arguments of the run (JSON-able), part of the key.
     """
-    path = (root or cache_root()) / "discrete" / f"{model_key(model, **kwargs)}.npz"
-    if use_cache and path.exists():
-        try:
-            return _load(path)
-        except Exception as e:  # a corrupt entry is recomputed, not fatal
-            log.warning("ignoring unreadable cache entry %s (%s)", path, e)
+    store = _store(root)
+    key = model_key(model, **kwargs)
+    if use_cache:
+        found = store.get(key, lambda arrays, meta: _check(model, arrays, meta))
+        if found is not None:
+            arrays, meta = found
+            return RunRecord(
+                t=meta["t"],
+                split=meta["split"],
+                equilibrium_reached=meta["equilibrium_reached"],
+                seconds=float(meta["seconds"]),
+                cached=True,
+                **{name: arrays.get(name) for name in _ARRAYS},
+            )
     rec = compute()
-    _store(path, rec)
+    store.put(key, rec.arrays(), rec.meta())
     return rec

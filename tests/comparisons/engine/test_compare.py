@@ -162,7 +162,7 @@ def test_second_compare_reads_the_cache_and_a_changed_scene_misses(tmp_path, cac
     sc = corners(tmp_path)
     first = C.compare_scene(sc, models=["cauchy"], cache=cache)
     assert not first.metrics["models"]["cauchy"]["fe"]["cached"]
-    assert any(cache.root.glob("*.npz"))
+    assert any((cache.root / "fe").glob("*.npz"))
     calls = []
 
     def no_solve(*args, **kwargs):
@@ -199,7 +199,9 @@ def test_cache_key_covers_problem_model_level_probes_and_code(tmp_path, monkeypa
         corners(tmp_path, extra="young = 2.0", name="y.toml").continuum,
     )
     assert solve_key(**{**base, "material": other.material}) != k0
-    monkeypatch.setattr("comparisons.engine._cache.code_version", lambda: "0.1.0+changed-solver")
+    monkeypatch.setattr(
+        "comparisons.engine._store.code_version", lambda package: "0.1.0+changed-solver"
+    )
     assert solve_key(**base) != k0
 
 
