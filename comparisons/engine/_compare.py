@@ -1,13 +1,10 @@
-"""The comparison engine: one scene, its discrete equilibrium and its continua (SPEC 5).
+"""The comparison engine: one scene, its discrete equilibrium and its continua.
 
 :func:`compare_scene` does, for a scene with a ``[continuum]`` table:
 
-1. **Discrete state.** With no fracture, no pseudo-leader and every leader
-   held at the end of its motion, the state compared with a static continuum
-   is the equilibrium, obtained directly (:func:`discrete.equilibrium`, one
-   sparse solve). Otherwise the scene is stepped as its ``[run]`` table says
-   and a :class:`EquilibriumWarning` is issued when the final state is not at
-   equilibrium (largest centroid residual above ``1e-6 U``).
+1. **Discrete state** (:mod:`comparisons.engine._discrete`): the direct
+   equilibrium when the model allows it, else the scene stepped as its
+   ``[run]`` table says, with a warning when that is not at equilibrium.
 2. **Continuum problems** from the same leaders (:mod:`comparisons.engine._mapping`).
 3. **FE solutions** per model on a refinement sequence: levels ``L`` and
    ``L + 1`` are solved and ``L`` is raised until the displacement at the
@@ -15,7 +12,7 @@
    fixed ``refine`` level of the scene is used). Reported numbers come from
    the finer level; the error estimate of *every* metric is
    ``|metric(L) - metric(L + 1)|``. Solutions are cached on disk
-   (:mod:`comparisons.engine._cache`).
+   (:mod:`comparisons.engine._fe`).
 4. **Metrics** (:mod:`comparisons.engine._metrics`): ``rms``, ``max`` and the boundary
    Hausdorff distance between discrete and continuum shapes, all divided by
    ``U``; the convexity defect (units of ``a``) of the discrete shape and of
@@ -29,26 +26,24 @@ boundary nodes in counter-clockwise order (:func:`comparisons.engine._metrics.bo
 so both sides describe the same material points. ``boundary_refine = n > 1``
 additionally samples the FE fields at ``n - 1`` equally spaced reference points
 between consecutive boundary nodes (the discrete shape stays the polygon of its
-nodes).
-
-:func:`write_comparison` writes ``compare.npz`` and ``metrics.json`` (SPEC 3).
+nodes). The files of a comparison are written by :mod:`comparisons.engine._output`.
 """
 
 from __future__ import annotations
 
-import logging
 import time as _time
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..provenance import provenance
 from . import _metrics as M
-from ._cache import FECache, FEValues, solve_key
-from ._mapping import ComparisonError, ContinuumSetup, comparison_time, continuum_setup
+from ._cache import FECache, FEValues
+from ._discrete import DiscreteState, check_equilibrium, discrete_metrics, run_discrete
+from ._fe import MODELS, fe_values
+from ._mapping import ComparisonError, ContinuumSetup, continuum_setup
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..scenes import Scene
@@ -58,23 +53,10 @@ __all__ = [
     "MAX_LEVEL",
     "LEVEL_CAP",
     "START_LEVEL",
-    "MODELS",
-    "EquilibriumWarning",
-    "DiscreteState",
     "Comparison",
-    "run_discrete",
-    "equilibrium_residual",
-    "discrete_metrics",
-    "solve_model",
-    "fe_values",
     "compare_scene",
-    "write_comparison",
-    "comparison_files",
-    "comparison_arrays",
     "flatten",
 ]
-
-log = logging.getLogger(__name__)
 
 #: Radius (units of ``a``) of the disk around a loaded vertex for the local convexity defect:
 #: three lattice steps take in the pulled vertex's neighbours on both adjacent sides, where
@@ -87,322 +69,6 @@ MAX_LEVEL = 6
 #: of a 12 x 12 scene has ~1.3e5 DOFs and a ~1 GB LU factor; level 3 does not fit a
 #: small machine.
 LEVEL_CAP = {"cauchy": MAX_LEVEL, "homogenized": MAX_LEVEL, "second_gradient": 2}
-#: A stepped state is "at equilibrium" when its largest centroid residual is below this times U.
-EQUILIBRIUM_RTOL = 1e-6
-MODELS = ("cauchy", "second_gradient", "homogenized")
-
-
-class EquilibriumWarning(UserWarning):
-    """The discrete state compared with a static continuum is not at equilibrium."""
-
-
-# ------------------------------------------------------------------ discrete
-@dataclass
-class DiscreteState:
-    """The discrete configuration a comparison uses.
-
-    Attributes
-    ----------
-    positions : (*shape, d) float64
-        True element positions (length units).
-    time : float
-        Comparison time ``T`` (steps): the run's final step, or the end of every
-        leader motion for a direct equilibrium solve.
-    method : str
-        ``"direct"`` (sparse equilibrium solve) or ``"step"`` (time stepping).
-    residual : float
-        Largest ``|centroid(k) - x_k|`` over true non-leader elements (length units).
-    result : discrete.Result or None
-        The stepping result (``None`` for a direct solve).
-    seconds : float
-    """
-
-    positions: np.ndarray
-    time: float
-    method: str
-    residual: float
-    result: Any = None
-    seconds: float = 0.0
-
-    @property
-    def intact(self) -> np.ndarray | None:
-        return None if self.result is None else self.result.intact
-
-
-def _direct_possible(model) -> bool:
-    if model.fracture_active or model.pseudo_leaders or not model.leaders:
-        return False
-    if any(g.release is not None for g in model.leaders):
-        return False
-    return all(np.isfinite(g.motion.end_time) for g in model.leaders)
-
-
-def _prescribed_flat(model, time: float) -> np.ndarray:
-    lat = model.lattice
-    idx = [
-        lat.flat(k)
-        for g in model.leaders
-        if g.release is None or g.release >= time
-        for k in g.indices
-    ]
-    return np.asarray(idx, dtype=np.int64)
-
-
-def equilibrium_residual(
-    model, state: np.ndarray, intact: np.ndarray | None = None, *, time: float = np.inf
-) -> float:
-    """Largest distance of a free true element from the centroid of its neighbours.
-
-    Parameters
-    ----------
-    model : discrete.Model
-    state : (n_padded, d) float64
-        Padded positions (fictitious elements included, as ``Result.state``).
-    intact : (n_true, n_slots) bool, optional
-        Bond table; a broken bond's slot contributes ``x_k + rho_f (q - k)``.
-    time : float
-        Leaders prescribed at this time are excluded.
-
-    Returns
-    -------
-    float
-        Length units; 0 at an exact fixed point of the time step.
-    """
-    lat = model.lattice
-    x = np.asarray(state, dtype=float)
-    k = lat.true_flat
-    nb = x[k[:, None] + lat.flat_offsets[None, :]]  # (n_true, nslot, d)
-    if intact is not None:
-        q_true = lat.padded_is_true[k[:, None] + lat.flat_offsets[None, :]]
-        broken = q_true & ~np.asarray(intact, dtype=bool)
-        crack = x[k][:, None, :] + model.rho * lat.offsets[None, :, :]
-        nb = np.where(broken[..., None], crack, nb)
-    r = np.linalg.norm(nb.mean(axis=1) - x[k], axis=1)
-    free = ~np.isin(k, _prescribed_flat(model, time))
-    return float(r[free].max()) if free.any() else 0.0
-
-
-def run_discrete(scene: Scene, *, prefer_direct: bool = True, record=None) -> DiscreteState:
-    """The discrete state of a scene for comparisons.
-
-    Parameters
-    ----------
-    scene : Scene
-    prefer_direct : bool
-        Solve the equilibrium directly when the model allows it (no fracture,
-        no pseudo-leader, every leader eventually held). ``False`` follows the
-        scene's ``[run]`` table (its ``method = "direct"`` still solves directly).
-    record : tuple of str, optional
-        Passed to :func:`discrete.simulate`; default the scene's record list.
-    """
-    import discrete
-
-    model, run = scene.model, scene.run
-    t0 = _time.perf_counter()
-    direct = _direct_possible(model) and (prefer_direct or run.method == "direct")
-    if direct:
-        x = discrete.equilibrium(model)
-        T = comparison_time(model)
-        res = equilibrium_residual(model, _padded_with_leaders(model, x, T), time=T)
-        return DiscreteState(x, T, "direct", res, None, _time.perf_counter() - t0)
-    rec = tuple(run.record) if record is None else tuple(record)
-    result = discrete.simulate(model, **run.simulate_options(record=rec))
-    res = equilibrium_residual(model, result.state, result.intact, time=result.t)
-    return DiscreteState(
-        result.positions, float(result.t), "step", res, result, _time.perf_counter() - t0
-    )
-
-
-def _padded_with_leaders(model, x: np.ndarray, time: float) -> np.ndarray:
-    """Padded state with fictitious leaders at their prescribed positions."""
-    lat = model.lattice
-    state = lat.pad(x)
-    x0 = lat.pad(model.x0())
-    for g in model.leaders:
-        u = np.asarray(g.motion.displacement(np.array(float(time))), dtype=float).reshape(-1)
-        for k in g.indices:
-            if not lat.is_true(k):
-                f = lat.flat(k)
-                state[f] = x0[f] + u
-    return state
-
-
-def _check_equilibrium(state: DiscreteState, scale: float, scene_name: str) -> None:
-    if state.method == "direct":
-        return
-    reached = getattr(state.result, "equilibrium_reached", None)
-    if state.residual > EQUILIBRIUM_RTOL * scale or reached is False:
-        warnings.warn(
-            f"{scene_name}: the discrete state at t = {state.time:g} is not at equilibrium "
-            f"(largest centroid residual {state.residual:.3g} = {state.residual / scale:.3g} U); "
-            "the comparison with a static continuum is not meaningful -- run longer "
-            "(until = 'equilibrium')",
-            EquilibriumWarning,
-            stacklevel=3,
-        )
-
-
-def discrete_metrics(scene: Scene, state: DiscreteState | None = None) -> dict:
-    """Deterministic numbers of a discrete run (for scenes without continuum, and the check).
-
-    Returns
-    -------
-    dict
-        ``t``, ``dee`` (final), ``method``, ``residual``; with fracture ``broken``
-        and ``split``; when the energy is recorded ``dee_max`` and the
-        stretched-exponential fit ``fit_a``, ``fit_b``, ``fit_residual``; in 2D
-        the boundary polygon's ``area`` and ``convexity_defect`` (units of
-        ``a``); in 1D the chain ``length``.
-    """
-    import discrete
-
-    model = scene.model
-    lat = model.lattice
-    if state is None:
-        state = run_discrete(scene, prefer_direct=False)
-    x = np.asarray(state.positions, dtype=float)
-    out: dict[str, Any] = {
-        "method": state.method,
-        "t": float(state.time),
-        "residual": float(state.residual),
-        "dee": float(discrete.dee(lat, x, state.intact)),
-    }
-    r = state.result
-    if r is not None and model.fracture_active:
-        out["broken"] = int(len(r.broken))
-        out["split"] = bool(r.split)
-    if r is not None and r.energy is not None and len(r.energy) >= 3:
-        e = np.asarray(r.energy, dtype=float)
-        out["dee_max"] = float(e.max())
-        if e[0] > 0:
-            try:
-                fit = M.fit_stretched_exponential(np.arange(e.size), e)
-                out.update(fit_a=fit.a, fit_b=fit.b, fit_residual=fit.residual)
-            except M.MetricError as err:
-                log.info("no stretched-exponential fit for %s: %s", scene.name, err)
-    if lat.dim == 2 and min(lat.shape) >= 2:
-        poly = x.reshape(-1, 2)[M.boundary_loop(lat.shape)]
-        out["area"] = M.polygon_area(poly)
-        out["convexity_defect"] = M.convexity_defect(poly, unit=lat.spacing)
-    elif lat.dim == 1:
-        out["length"] = float(x[-1, 0] - x[0, 0])
-    return out
-
-
-# --------------------------------------------------------------------- FE
-def solve_model(
-    model: str, problem, material, *, level: int, degree: int = 2, force_point: bool = False
-):
-    """Solve one continuum model at one mesh level; returns a ``continuum`` Solution."""
-    if model == "cauchy":
-        from continuum.cauchy import solve_cauchy
-
-        # no condition estimate: comparisons need the field, and it costs a third of the solve
-        return solve_cauchy(
-            problem, material, degree=degree, level=level, force_point=force_point, condition=False
-        )
-    if model == "homogenized":
-        from continuum.homogenized import solve_homogenized
-
-        return solve_homogenized(
-            problem, degree=degree, level=level, force_point=force_point, condition=False
-        )
-    if model == "second_gradient":
-        from continuum.gradient import solve_gradient
-
-        return solve_gradient(problem, material, level=level)
-    raise ComparisonError(f"continuum model {model!r} unknown; pick one of {list(MODELS)}")
-
-
-def _mesh_arrays(sol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Mesh vertices (physical), triangles and the displacement at the vertices.
-
-    The vertex values are read from the nodal value DOFs when the element has
-    them first (Lagrange, Argyris: ``u^1, u^2``); point evaluation at every
-    vertex would cost more than the solve.
-    """
-    p = np.asarray(sol.mesh.p, dtype=float).T
-    origin = np.asarray(getattr(sol, "origin", (0.0, 0.0)), dtype=float)
-    pts = origin + getattr(sol, "length_scale", 1.0) * p
-    tri = np.asarray(sol.mesh.t, dtype=np.int64).T
-    names = list(getattr(sol.basis.elem, "dofnames", []))[:2]
-    if names == ["u^1", "u^2"]:
-        u = np.asarray(sol.u)[sol.basis.nodal_dofs[:2]].T * getattr(sol, "displacement_scale", 1.0)
-    else:  # pragma: no cover - an element without nodal values
-        u = sol.evaluate(pts)
-    return pts, tri, u
-
-
-def fe_values(
-    model: str,
-    setup: ContinuumSetup,
-    probes: np.ndarray,
-    *,
-    level: int,
-    degree: int = 2,
-    force_point: bool = False,
-    cache: FECache | None = None,
-) -> FEValues:
-    """The FE displacement of ``model`` at ``probes`` on mesh ``level``, cached.
-
-    The cache key is the continuum problem, material, model, degree, level,
-    ``force_point``, the probe points and the code version.
-    """
-    key = solve_key(
-        problem=setup.problem,
-        material=setup.material,
-        model=model,
-        degree=int(degree) if model != "second_gradient" else 5,
-        level=int(level),
-        force_point=bool(force_point),
-        probes=np.ascontiguousarray(probes, dtype=float),
-    )
-    if cache is not None:
-        hit = cache.get(key)
-        if hit is not None:
-            log.debug("FE cache hit %s level %d (%s)", model, level, key[:12])
-            return hit
-    from continuum.problem import ContinuumError
-
-    t0 = _time.perf_counter()
-    try:
-        sol = solve_model(
-            model,
-            setup.problem,
-            setup.material,
-            level=level,
-            degree=degree,
-            force_point=force_point,
-        )
-    except ContinuumError as e:  # an ill-posed continuum problem is the scene's to fix
-        raise ComparisonError(f"{model} (mesh level {level}): {e}") from e
-    values = sol.evaluate(np.asarray(probes, dtype=float))
-    mp, mt, mu = _mesh_arrays(sol)
-    timings = dict(getattr(sol, "timings", {}) or {})
-    timings["total"] = _time.perf_counter() - t0
-    out = FEValues(
-        model=model,
-        level=int(level),
-        values=values,
-        ndofs=int(sol.ndofs),
-        energy=float(sol.energy),
-        timings=timings,
-        info=dict(getattr(sol, "info", {}) or {}),
-        mesh_points=mp,
-        mesh_triangles=mt,
-        mesh_u=mu,
-    )
-    log.info(
-        "%s level %d: %d DOFs, %.2f s (%s)",
-        model,
-        level,
-        out.ndofs,
-        timings["total"],
-        out.info.get("solver", "?"),
-    )
-    if cache is not None:
-        cache.put(key, out)
-    return out
 
 
 # ------------------------------------------------------------------ metrics
@@ -649,7 +315,7 @@ def compare_scene(
     timings["discrete"] = state.seconds
     setup = continuum_setup(scene.model, spec, time=state.time if state.method == "step" else None)
     U, a = setup.scale, lat.spacing
-    _check_equilibrium(state, U, scene.name)
+    check_equilibrium(state, U, scene.name)
 
     points = lat.reference().reshape(-1, 2)
     u_disc = np.asarray(state.positions, dtype=float).reshape(-1, 2) - points
@@ -720,46 +386,3 @@ def compare_scene(
         timings=timings,
         provenance=provenance(scene.raw),
     )
-
-
-# -------------------------------------------------------------------- output
-def comparison_arrays(cmp: Comparison) -> dict[str, np.ndarray]:
-    """The arrays of ``compare.npz``: ``points``, ``u_discrete``, ``u_<model>``, plus the
-    boundary ``loop`` and each model's FE mesh (``mesh_points_<model>``,
-    ``mesh_triangles_<model>``, ``mesh_u_<model>``) for plots."""
-    arrays: dict[str, np.ndarray] = {
-        "points": cmp.points,
-        "u_discrete": cmp.u_discrete,
-        "loop": cmp.loop,
-    }
-    for name, u in cmp.u_models.items():
-        arrays[f"u_{name}"] = u
-        fe = cmp.fe[name]
-        if fe.mesh_points is not None:
-            arrays[f"mesh_points_{name}"] = fe.mesh_points
-            arrays[f"mesh_triangles_{name}"] = fe.mesh_triangles
-            arrays[f"mesh_u_{name}"] = fe.mesh_u
-    return arrays
-
-
-def comparison_files(cmp: Comparison) -> dict:
-    """``{"compare.npz": writer, "metrics.json": writer}`` for :func:`comparisons.io.write_outputs`.
-
-    The JSON is serialised here, so a value JSON cannot hold fails before any file is written.
-    """
-    from ..io import json_writer, npz_writer
-
-    return {
-        "compare.npz": npz_writer(comparison_arrays(cmp)),
-        "metrics.json": json_writer({**cmp.metrics, "provenance": cmp.provenance}),
-    }
-
-
-def write_comparison(cmp: Comparison, out_dir: str | Path, extra: dict | None = None) -> list[Path]:
-    """Write ``DIR/compare.npz`` and ``DIR/metrics.json`` atomically (all or nothing).
-
-    ``extra`` adds more ``{file name: writer}`` (e.g. figures) to the same all-or-nothing write.
-    """
-    from ..io import write_outputs
-
-    return write_outputs(out_dir, {**comparison_files(cmp), **(extra or {})})

@@ -294,8 +294,7 @@ def griffith_for_model(
     twin = dataclasses.replace(model, fracture=None)
     x_un = discrete.equilibrium(twin)
     e_un = float(discrete.dee(lat, x_un))
-    intact = getattr(crack_result, "intact", None)
-    e_cr = float(discrete.dee(lat, crack_result.positions, intact))
+    e_cr = float(discrete.dee(lat, crack_result.positions, crack_result.intact))
     e_notched = float("nan")
     if model.fracture.defects:
         never = dataclasses.replace(model.fracture, threshold=1e100)

@@ -1,4 +1,4 @@
-"""Lattice -> continuum: the same leaders as a continuum problem (SPEC 4).
+"""Lattice -> continuum: the same leaders as a continuum problem.
 
 A discrete scene becomes a :class:`continuum.problem.Problem` as follows:
 
@@ -18,24 +18,27 @@ A discrete scene becomes a :class:`continuum.problem.Problem` as follows:
   part of a side have no continuum counterpart here and raise
   :class:`ComparisonError`.
 
-Leaders released before the comparison time are no longer prescribed and are
-left out. The material comes from the scene's ``[continuum]`` table, with the
-gradient length given in units of ``a``.
+Leaders released before the comparison time are no longer prescribed
+(:func:`discrete.prescribed_at`) and are left out. The material comes from the
+scene's ``[continuum]`` table, with the gradient length given in units of ``a``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from continuum.problem import EdgeLoad, Material, PatchLoad, PointLoad, Problem, Rectangle
+from discrete import prescribed_at
 
 from ..errors import UserError
 
 if TYPE_CHECKING:  # pragma: no cover
     from discrete import Model
+
+    from ..scenes import ContinuumSpec
 
 __all__ = [
     "ComparisonError",
@@ -77,7 +80,7 @@ class ContinuumSetup:
 
 
 def continuum_domain(shape: tuple[int, int], spacing: float, domain: str = "cells") -> Rectangle:
-    """The continuum domain of an ``(nx, ny)`` lattice of step ``a`` (SPEC 4)."""
+    """The continuum domain of an ``(nx, ny)`` lattice of step ``a`` (see the module docstring)."""
     if len(shape) != 2:
         raise ComparisonError(f"continuum comparisons need a 2D lattice (got shape {list(shape)})")
     nx, ny = shape
@@ -126,7 +129,7 @@ def leader_displacement(model: Model, time: float) -> dict[tuple[int, ...], np.n
     ref = lat.spacing * lat.unflat(np.arange(lat.n_padded)).astype(float)
     out: dict[tuple[int, ...], np.ndarray] = {}
     for group in model.leaders:
-        if group.release is not None and group.release < time:
+        if not prescribed_at(group, time):
             continue
         u = np.asarray(group.motion.displacement(np.array(float(time))), dtype=float).reshape(-1)
         for k in group.indices:
@@ -135,7 +138,9 @@ def leader_displacement(model: Model, time: float) -> dict[tuple[int, ...], np.n
     return out
 
 
-def continuum_setup(model: Model, spec: Any, *, time: float | None = None) -> ContinuumSetup:
+def continuum_setup(
+    model: Model, spec: ContinuumSpec, *, time: float | None = None
+) -> ContinuumSetup:
     """Translate a discrete model's leaders into a continuum problem.
 
     Parameters
@@ -159,11 +164,11 @@ def continuum_setup(model: Model, spec: Any, *, time: float | None = None) -> Co
         )
     a = lat.spacing
     T = comparison_time(model, time)
-    rect = continuum_domain(lat.shape, a, getattr(spec, "domain", "cells"))
-    load_kind = getattr(spec, "load", "patch")
+    rect = continuum_domain(lat.shape, a, spec.domain)
+    load_kind = spec.load
     if load_kind not in ("patch", "point"):
         raise ComparisonError(f"continuum load {load_kind!r} unknown; pick 'patch' or 'point'")
-    half = float(getattr(spec, "patch", 0.5)) * a
+    half = float(spec.patch) * a
 
     disp = leader_displacement(model, T)
     loads: list[PatchLoad | EdgeLoad | PointLoad] = []
@@ -187,11 +192,11 @@ def continuum_setup(model: Model, spec: Any, *, time: float | None = None) -> Co
         )
     problem = Problem(domain=rect, loads=tuple(loads))
     material = Material(
-        young=float(getattr(spec, "young", 1.0)),
-        poisson=float(getattr(spec, "poisson", 0.0)),
-        plane=str(getattr(spec, "plane", "strain")),
-        length=float(getattr(spec, "length", 1.0)) * a,
-        mindlin=getattr(spec, "mindlin", None),
+        young=float(spec.young),
+        poisson=float(spec.poisson),
+        plane=str(spec.plane),
+        length=float(spec.length) * a,
+        mindlin=spec.mindlin,
     )
     scale = problem.scale
     if not scale > 0:

@@ -154,13 +154,12 @@ def run_scene(scene: Scene, *, progress: ProgressCallback | None = None) -> RunO
 
 def _discrete_errors() -> tuple[type[BaseException], ...]:
     """The error classes of :mod:`discrete` a run can raise on valid input."""
-    from discrete.lattice import LatticeError
-    from discrete.leaders import MotionError
-    from discrete.model import ModelError
-
-    names = ("NumericalError", "ModelError", "LatticeError", "MotionError")
-    found = [getattr(discrete, n) for n in names if isinstance(getattr(discrete, n, None), type)]
-    return tuple({*found, LatticeError, MotionError, ModelError})
+    return (
+        discrete.NumericalError,
+        discrete.ModelError,
+        discrete.LatticeError,
+        discrete.MotionError,
+    )
 
 
 def result_arrays(outcome: RunOutcome) -> dict[str, np.ndarray]:

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import discrete
-from comparisons.engine._compare import solve_model
+from comparisons.engine._fe import solve_model
 from comparisons.engine._mapping import continuum_setup
 from comparisons.scenes import load_scene
 

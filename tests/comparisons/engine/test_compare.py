@@ -8,8 +8,10 @@ import warnings
 import numpy as np
 import pytest
 
+import discrete
 from comparisons.cli import main
 from comparisons.engine import _compare as C
+from comparisons.engine import _discrete, _fe, _output
 from comparisons.engine._cache import FECache, solve_key
 from comparisons.engine._mapping import (
     ComparisonError,
@@ -169,7 +171,7 @@ def test_second_compare_reads_the_cache_and_a_changed_scene_misses(tmp_path, cac
         calls.append(args)
         raise AssertionError("the FE solver ran although the result is cached")
 
-    monkeypatch.setattr(C, "solve_model", no_solve)
+    monkeypatch.setattr(_fe, "solve_model", no_solve)
     again = C.compare_scene(sc, models=["cauchy"], cache=FECache())
     assert again.metrics["models"]["cauchy"]["fe"]["cached"]
     np.testing.assert_array_equal(again.u_models["cauchy"], first.u_models["cauchy"])
@@ -290,8 +292,8 @@ def test_finer_boundary_sampling_keeps_the_node_metrics(tmp_path, small_comparis
 
 def test_direct_equilibrium_equals_the_stepped_limit(tmp_path):
     sc = corners(tmp_path)
-    direct = C.run_discrete(sc)
-    stepped = C.run_discrete(sc, prefer_direct=False)
+    direct = _discrete.run_discrete(sc)
+    stepped = _discrete.run_discrete(sc, prefer_direct=False)
     assert direct.method == "direct" and stepped.method == "step"
     np.testing.assert_allclose(direct.positions, stepped.positions, atol=1e-8)
     assert stepped.residual < 1e-8
@@ -301,10 +303,12 @@ def test_equilibrium_residual_uses_the_crack_elements():
     # the notched uniaxial scene stops at equilibrium with broken bonds: each free element
     # is at the centroid of its neighbours only with x_k + rho (q - k) for broken slots
     sc = load_scene("fig16-notch")
-    state = C.run_discrete(sc)
+    state = _discrete.run_discrete(sc)
     assert state.method == "step" and len(state.result.broken) > 0
     assert state.residual < 1e-8
-    ignoring_cracks = C.equilibrium_residual(sc.model, state.result.state, None, time=state.time)
+    ignoring_cracks = discrete.equilibrium_residual(
+        sc.model, state.result.state, None, time=state.time
+    )
     assert ignoring_cracks > 1e-2
 
 
@@ -314,14 +318,14 @@ def test_not_at_equilibrium_warns(tmp_path, cache):
     )
     text += "[fracture]\nthreshold = 100.0\n"  # fracture bookkeeping: no direct solve
     sc = load_scene(scene_file(tmp_path, text))
-    with pytest.warns(C.EquilibriumWarning, match="not at equilibrium"):
+    with pytest.warns(_discrete.EquilibriumWarning, match="not at equilibrium"):
         cmp = C.compare_scene(sc, models=["homogenized"], cache=cache)
     assert cmp.metrics["time"] == 20.0
     assert cmp.metrics["discrete"]["method"] == "step"
     # the same scene run to equilibrium does not warn
     sc = load_scene(scene_file(tmp_path, text.replace("steps = 20", 'until = "equilibrium"')))
     with warnings.catch_warnings():
-        warnings.simplefilter("error", C.EquilibriumWarning)
+        warnings.simplefilter("error", _discrete.EquilibriumWarning)
         C.compare_scene(sc, models=["homogenized"], cache=cache)
 
 
@@ -335,7 +339,7 @@ def test_scene_without_continuum_is_refused(tmp_path):
 # ------------------------------------------------------------------- output
 def test_write_comparison_files(small_comparison, tmp_path):
     out = tmp_path / "out"
-    C.write_comparison(small_comparison, out)
+    _output.write_comparison(small_comparison, out)
     with np.load(out / "compare.npz") as z:
         for key in ("points", "u_discrete", "u_cauchy", "u_homogenized"):
             assert z[key].shape == (36, 2) and z[key].dtype == np.float64
@@ -358,7 +362,7 @@ def test_write_comparison_is_all_or_nothing(small_comparison, tmp_path, monkeypa
     monkeypatch.setattr(io, "npz_writer", broken_writer)
     out = tmp_path / "new" / "out"
     with pytest.raises(OSError, match="disk full"):
-        C.write_comparison(small_comparison, out)
+        _output.write_comparison(small_comparison, out)
     assert not (tmp_path / "new").exists()
 
 

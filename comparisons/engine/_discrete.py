@@ -1,0 +1,169 @@
+"""The discrete side of a comparison: the state a static continuum is compared with.
+
+With no fracture, no pseudo-leader and every leader held at the end of its
+motion (:func:`discrete.direct_possible`), that state is the equilibrium,
+obtained directly (:func:`discrete.equilibrium`, one sparse solve). Otherwise
+the scene is stepped as its ``[run]`` table says, and an
+:class:`EquilibriumWarning` is issued when the final state is not at
+equilibrium (largest centroid residual, :func:`discrete.equilibrium_residual`,
+above ``1e-6 U``). :func:`discrete_metrics` holds the deterministic numbers of
+a run (also for scenes without a continuum, and for the regression check).
+"""
+
+from __future__ import annotations
+
+import logging
+import time as _time
+import warnings
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+import discrete
+
+from . import _metrics as M
+from ._mapping import comparison_time
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..scenes import Scene
+
+__all__ = [
+    "EQUILIBRIUM_RTOL",
+    "EquilibriumWarning",
+    "DiscreteState",
+    "run_discrete",
+    "discrete_metrics",
+]
+
+log = logging.getLogger(__name__)
+
+#: A stepped state is "at equilibrium" when its largest centroid residual is below this times U.
+EQUILIBRIUM_RTOL = 1e-6
+
+
+class EquilibriumWarning(UserWarning):
+    """The discrete state compared with a static continuum is not at equilibrium."""
+
+
+@dataclass
+class DiscreteState:
+    """The discrete configuration a comparison uses.
+
+    Attributes
+    ----------
+    positions : (*shape, d) float64
+        True element positions (length units).
+    time : float
+        Comparison time ``T`` (steps): the run's final step, or the end of every
+        leader motion for a direct equilibrium solve.
+    method : str
+        ``"direct"`` (sparse equilibrium solve) or ``"step"`` (time stepping).
+    residual : float
+        Largest ``|centroid(k) - x_k|`` over true non-leader elements (length units).
+    result : discrete.Result or None
+        The stepping result (``None`` for a direct solve).
+    seconds : float
+    """
+
+    positions: np.ndarray
+    time: float
+    method: str
+    residual: float
+    result: Any = None
+    seconds: float = 0.0
+
+    @property
+    def intact(self) -> np.ndarray | None:
+        return None if self.result is None else self.result.intact
+
+
+def run_discrete(scene: Scene, *, prefer_direct: bool = True, record=None) -> DiscreteState:
+    """The discrete state of a scene for comparisons.
+
+    Parameters
+    ----------
+    scene : Scene
+    prefer_direct : bool
+        Solve the equilibrium directly when the model allows it (no fracture,
+        no pseudo-leader, every leader eventually held). ``False`` follows the
+        scene's ``[run]`` table (its ``method = "direct"`` still solves directly).
+    record : tuple of str, optional
+        Passed to :func:`discrete.simulate`; default the scene's record list.
+    """
+    model, run = scene.model, scene.run
+    t0 = _time.perf_counter()
+    direct = discrete.direct_possible(model) and (prefer_direct or run.method == "direct")
+    if direct:
+        x = discrete.equilibrium(model)
+        T = comparison_time(model)
+        state = discrete.padded_with_leaders(model, x, T)
+        res = discrete.equilibrium_residual(model, state, time=T)
+        return DiscreteState(x, T, "direct", res, None, _time.perf_counter() - t0)
+    rec = tuple(run.record) if record is None else tuple(record)
+    result = discrete.simulate(model, **run.simulate_options(record=rec))
+    res = discrete.equilibrium_residual(model, result.state, result.intact, time=result.t)
+    return DiscreteState(
+        result.positions, float(result.t), "step", res, result, _time.perf_counter() - t0
+    )
+
+
+def check_equilibrium(state: DiscreteState, scale: float, scene_name: str) -> None:
+    """Warn (:class:`EquilibriumWarning`) when a stepped state is not at equilibrium."""
+    if state.method == "direct":
+        return
+    reached = state.result.equilibrium_reached
+    if state.residual > EQUILIBRIUM_RTOL * scale or reached is False:
+        warnings.warn(
+            f"{scene_name}: the discrete state at t = {state.time:g} is not at equilibrium "
+            f"(largest centroid residual {state.residual:.3g} = {state.residual / scale:.3g} U); "
+            "the comparison with a static continuum is not meaningful -- run longer "
+            "(until = 'equilibrium')",
+            EquilibriumWarning,
+            stacklevel=3,
+        )
+
+
+def discrete_metrics(scene: Scene, state: DiscreteState | None = None) -> dict:
+    """Deterministic numbers of a discrete run (for scenes without continuum, and the check).
+
+    Returns
+    -------
+    dict
+        ``t``, ``dee`` (final), ``method``, ``residual``; with fracture ``broken``
+        and ``split``; when the energy is recorded ``dee_max`` and the
+        stretched-exponential fit ``fit_a``, ``fit_b``, ``fit_residual``; in 2D
+        the boundary polygon's ``area`` and ``convexity_defect`` (units of
+        ``a``); in 1D the chain ``length``.
+    """
+    model = scene.model
+    lat = model.lattice
+    if state is None:
+        state = run_discrete(scene, prefer_direct=False)
+    x = np.asarray(state.positions, dtype=float)
+    out: dict[str, Any] = {
+        "method": state.method,
+        "t": float(state.time),
+        "residual": float(state.residual),
+        "dee": float(discrete.dee(lat, x, state.intact)),
+    }
+    r = state.result
+    if r is not None and model.fracture_active:
+        out["broken"] = int(len(r.broken))
+        out["split"] = bool(r.split)
+    if r is not None and r.energy is not None and len(r.energy) >= 3:
+        e = np.asarray(r.energy, dtype=float)
+        out["dee_max"] = float(e.max())
+        if e[0] > 0:
+            try:
+                fit = M.fit_stretched_exponential(np.arange(e.size), e)
+                out.update(fit_a=fit.a, fit_b=fit.b, fit_residual=fit.residual)
+            except M.MetricError as err:
+                log.info("no stretched-exponential fit for %s: %s", scene.name, err)
+    if lat.dim == 2 and min(lat.shape) >= 2:
+        poly = x.reshape(-1, 2)[M.boundary_loop(lat.shape)]
+        out["area"] = M.polygon_area(poly)
+        out["convexity_defect"] = M.convexity_defect(poly, unit=lat.spacing)
+    elif lat.dim == 1:
+        out["length"] = float(x[-1, 0] - x[0, 0])
+    return out
