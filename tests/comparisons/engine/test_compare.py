@@ -186,6 +186,40 @@ def test_second_compare_reads_the_cache_and_a_changed_scene_misses(tmp_path, cac
         C.compare_scene(sc, models=["cauchy"], cache=FECache(enabled=False))
 
 
+def test_damaged_fe_entries_are_recomputed_and_the_numbers_do_not_change(tmp_path, cache, caplog):
+    import logging
+
+    sc = corners(tmp_path)
+    first = C.compare_scene(sc, models=["cauchy"], cache=cache)
+    entries = sorted((cache.root / "fe").glob("*.npz"))
+    assert len(entries) == 2  # levels 0 and 1
+    entries[0].write_bytes(entries[0].read_bytes()[:100])  # truncated
+    entries[1].write_bytes(b"PK\x03\x04garbage")
+    with caplog.at_level(logging.WARNING, logger="comparisons.engine._store"):
+        again = C.compare_scene(sc, models=["cauchy"], cache=FECache())
+    damaged = [r for r in caplog.records if "damaged fe cache entry" in r.getMessage()]
+    assert len(damaged) == 2
+    assert not again.metrics["models"]["cauchy"]["fe"]["cached"]
+    assert again.flat_metrics() == first.flat_metrics()
+    third = C.compare_scene(sc, models=["cauchy"], cache=FECache())  # replaced: hits again
+    assert third.metrics["models"]["cauchy"]["fe"]["cached"]
+
+
+def test_cli_compare_runs_uncached_when_the_cache_root_is_a_file(tmp_path, monkeypatch, caplog):
+    import logging
+
+    root = tmp_path / "not-a-dir"
+    root.write_text("")
+    monkeypatch.setenv("CENTROID_FE_CACHE", str(root))
+    out = tmp_path / "cmp"
+    args = ["compare", str(scene_file(tmp_path, VERTEX)), "--out", str(out), "--no-figures"]
+    with caplog.at_level(logging.WARNING, logger="comparisons.engine._store"):
+        assert main(args) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["compare.npz", "metrics.json"]
+    (msg,) = [r.getMessage() for r in caplog.records if r.name == "comparisons.engine._store"]
+    assert "continuing without caching" in msg and root.read_text() == ""
+
+
 def test_cache_key_covers_problem_model_level_probes_and_code(tmp_path, monkeypatch):
     sc = corners(tmp_path)
     setup = continuum_setup(sc.model, sc.continuum)
@@ -310,6 +344,26 @@ def test_equilibrium_residual_uses_the_crack_elements():
         sc.model, state.result.state, None, time=state.time
     )
     assert ignoring_cracks > 1e-2
+
+
+def test_residual_of_a_weighted_lattice_uses_its_weights(tmp_path):
+    """The direct equilibrium of a weighted lattice is a fixed point of the weighted rule."""
+    import dataclasses
+
+    from discrete import Lattice
+
+    sc = corners(tmp_path)
+    lat = Lattice(sc.model.lattice.shape, order=2, weights=(1.0, 0.3))
+    sc = dataclasses.replace(sc, model=dataclasses.replace(sc.model, lattice=lat))
+    direct = _discrete.run_discrete(sc)
+    assert direct.method == "direct" and direct.residual < 1e-12
+    stepped = _discrete.run_discrete(sc, prefer_direct=False)
+    np.testing.assert_allclose(stepped.positions, direct.positions, atol=1e-7)
+    # the plain mean over the slots is not the rule of this lattice: it sees a residual
+    state = discrete.padded_with_leaders(sc.model, direct.positions, direct.time)
+    k = lat.true_flat
+    plain = state[k[:, None] + lat.flat_offsets].mean(axis=1) - state[k]
+    assert np.linalg.norm(plain, axis=1).max() > 1e3 * max(direct.residual, 1e-15)
 
 
 def test_not_at_equilibrium_warns(tmp_path, cache):
