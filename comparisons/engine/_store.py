@@ -23,7 +23,8 @@ removed, so the recomputed result replaces it.
 same directory, flush, fsync, rename), so a reader never sees half an entry.
 When the store cannot be written (read-only file system, full disk, the root
 is a file, no permission) it warns once and stops trying: the run continues
-uncached.
+uncached. Further stores on the same root and namespace (one per comparison
+of a report) stay quiet about it unless a write succeeds again.
 """
 
 from __future__ import annotations
@@ -61,6 +62,10 @@ CACHE_ENV = "CENTROID_FE_CACHE"
 #: Version of the key payload and entry layout; bump when either changes meaning.
 _FORMAT = 2
 _META, _CHECKSUM = "__meta__", "__checksum__"
+
+
+#: (namespace, root) pairs this process found unwritable and has warned about.
+_UNWRITABLE: set[tuple[str, str]] = set()
 
 
 class DamagedEntry(ValueError):
@@ -233,13 +238,17 @@ class Store:
             write_atomic(path, npz_writer(content, compressed=self.compressed))
         except (OSError, OutputError) as e:
             self.writable = False
-            log.warning(
-                "cannot write the %s cache under %s (%s); continuing without caching",
-                self.namespace,
-                self.root,
-                " ".join(str(e).split()),
-            )
+            where = (self.namespace, os.path.abspath(self.root))
+            if where not in _UNWRITABLE:  # several stores on one root (a report): one warning
+                _UNWRITABLE.add(where)
+                log.warning(
+                    "cannot write the %s cache under %s (%s); continuing without caching",
+                    self.namespace,
+                    self.root,
+                    " ".join(str(e).split()),
+                )
             return False
+        _UNWRITABLE.discard((self.namespace, os.path.abspath(self.root)))
         return True
 
     @staticmethod

@@ -326,6 +326,16 @@ def test_a_root_that_is_a_file_warns_once_and_reads_miss(tmp_path, caplog):
         assert cache.get("a" * 64) is None
     assert len(_warnings(caplog)) == 1
     assert root.read_text() == "I am a file"
+    # a second store on the same root (the next comparison of a report) does not warn again
+    with caplog.at_level(logging.WARNING, logger=STORE_LOG):
+        assert not FECache(root).put("c" * 64, _fe())
+    assert len(_warnings(caplog)) == 1
+    # a store on another root does
+    other = tmp_path / "other"
+    other.write_text("")
+    with caplog.at_level(logging.WARNING, logger=STORE_LOG):
+        assert not FECache(other).put("c" * 64, _fe())
+    assert len(_warnings(caplog)) == 2
 
 
 def test_a_namespace_that_is_a_file_warns_once(tmp_path, caplog):
