@@ -9,29 +9,28 @@ from ._cache import (
     CACHE_ENV,
     FECache,
     FEValues,
-    code_version,
-    default_cache_dir,
     solve_key,
 )
 from ._compare import (
     LEVEL_CAP,
     MAX_LEVEL,
-    MODELS,
     RADIUS,
     START_LEVEL,
     Comparison,
+    compare_scene,
+    flatten,
+)
+from ._discrete import (
+    EQUILIBRIUM_RTOL,
     DiscreteState,
     EquilibriumWarning,
-    compare_scene,
-    comparison_arrays,
-    comparison_files,
     discrete_metrics,
-    equilibrium_residual,
-    fe_values,
-    flatten,
     run_discrete,
+)
+from ._fe import (
+    MODELS,
+    fe_values,
     solve_model,
-    write_comparison,
 )
 from ._griffith import (
     GriffithError,
@@ -64,6 +63,11 @@ from ._metrics import (
     polygon_area,
     rms_error,
 )
+from ._output import (
+    comparison_arrays,
+    comparison_files,
+    write_comparison,
+)
 from ._run import (
     RESULT_FILE,
     SUMMARY_FILE,
@@ -80,32 +84,33 @@ from ._runcache import (
     cached_run,
     model_key,
 )
+from ._store import (
+    DamagedEntry,
+    Store,
+    content_key,
+    entry_checksum,
+)
 
 __all__ = [
     "CACHE_ENV",
     "FEValues",
     "FECache",
-    "default_cache_dir",
-    "code_version",
     "solve_key",
     "RADIUS",
     "MAX_LEVEL",
     "LEVEL_CAP",
     "START_LEVEL",
-    "MODELS",
+    "Comparison",
+    "compare_scene",
+    "flatten",
+    "EQUILIBRIUM_RTOL",
     "EquilibriumWarning",
     "DiscreteState",
-    "Comparison",
     "run_discrete",
-    "equilibrium_residual",
     "discrete_metrics",
+    "MODELS",
     "solve_model",
     "fe_values",
-    "compare_scene",
-    "write_comparison",
-    "comparison_files",
-    "comparison_arrays",
-    "flatten",
     "GriffithError",
     "GriffithTable",
     "discrete_stress_squared",
@@ -131,6 +136,9 @@ __all__ = [
     "polygon_area",
     "StretchedExponentialFit",
     "fit_stretched_exponential",
+    "comparison_arrays",
+    "comparison_files",
+    "write_comparison",
     "RunOutcome",
     "run_scene",
     "with_steps",
@@ -143,4 +151,8 @@ __all__ = [
     "cache_root",
     "model_key",
     "cached_run",
+    "DamagedEntry",
+    "Store",
+    "content_key",
+    "entry_checksum",
 ]

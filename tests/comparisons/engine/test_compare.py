@@ -8,8 +8,10 @@ import warnings
 import numpy as np
 import pytest
 
+import discrete
 from comparisons.cli import main
 from comparisons.engine import _compare as C
+from comparisons.engine import _discrete, _fe, _output
 from comparisons.engine._cache import FECache, solve_key
 from comparisons.engine._mapping import (
     ComparisonError,
@@ -165,14 +167,14 @@ def test_second_compare_reads_the_cache_and_a_changed_scene_misses(tmp_path, cac
     sc = corners(tmp_path)
     first = C.compare_scene(sc, models=["cauchy"], cache=cache)
     assert not first.metrics["models"]["cauchy"]["fe"]["cached"]
-    assert any(cache.root.glob("*.npz"))
+    assert any((cache.root / "fe").glob("*.npz"))
     calls = []
 
     def no_solve(*args, **kwargs):
         calls.append(args)
         raise AssertionError("the FE solver ran although the result is cached")
 
-    monkeypatch.setattr(C, "solve_model", no_solve)
+    monkeypatch.setattr(_fe, "solve_model", no_solve)
     again = C.compare_scene(sc, models=["cauchy"], cache=FECache())
     assert again.metrics["models"]["cauchy"]["fe"]["cached"]
     np.testing.assert_array_equal(again.u_models["cauchy"], first.u_models["cauchy"])
@@ -185,6 +187,40 @@ def test_second_compare_reads_the_cache_and_a_changed_scene_misses(tmp_path, cac
     assert calls
     with pytest.raises(AssertionError, match="cached"):  # --no-cache never reads
         C.compare_scene(sc, models=["cauchy"], cache=FECache(enabled=False))
+
+
+def test_damaged_fe_entries_are_recomputed_and_the_numbers_do_not_change(tmp_path, cache, caplog):
+    import logging
+
+    sc = corners(tmp_path)
+    first = C.compare_scene(sc, models=["cauchy"], cache=cache)
+    entries = sorted((cache.root / "fe").glob("*.npz"))
+    assert len(entries) == 2  # levels 0 and 1
+    entries[0].write_bytes(entries[0].read_bytes()[:100])  # truncated
+    entries[1].write_bytes(b"PK\x03\x04garbage")
+    with caplog.at_level(logging.WARNING, logger="comparisons.engine._store"):
+        again = C.compare_scene(sc, models=["cauchy"], cache=FECache())
+    damaged = [r for r in caplog.records if "damaged fe cache entry" in r.getMessage()]
+    assert len(damaged) == 2
+    assert not again.metrics["models"]["cauchy"]["fe"]["cached"]
+    assert again.flat_metrics() == first.flat_metrics()
+    third = C.compare_scene(sc, models=["cauchy"], cache=FECache())  # replaced: hits again
+    assert third.metrics["models"]["cauchy"]["fe"]["cached"]
+
+
+def test_cli_compare_runs_uncached_when_the_cache_root_is_a_file(tmp_path, monkeypatch, caplog):
+    import logging
+
+    root = tmp_path / "not-a-dir"
+    root.write_text("")
+    monkeypatch.setenv("CENTROID_FE_CACHE", str(root))
+    out = tmp_path / "cmp"
+    args = ["compare", str(scene_file(tmp_path, VERTEX)), "--out", str(out), "--no-figures"]
+    with caplog.at_level(logging.WARNING, logger="comparisons.engine._store"):
+        assert main(args) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["compare.npz", "metrics.json"]
+    (msg,) = [r.getMessage() for r in caplog.records if r.name == "comparisons.engine._store"]
+    assert "continuing without caching" in msg and root.read_text() == ""
 
 
 def test_cache_key_covers_problem_model_level_probes_and_code(tmp_path, monkeypatch):
@@ -202,7 +238,9 @@ def test_cache_key_covers_problem_model_level_probes_and_code(tmp_path, monkeypa
         corners(tmp_path, extra="young = 2.0", name="y.toml").continuum,
     )
     assert solve_key(**{**base, "material": other.material}) != k0
-    monkeypatch.setattr("comparisons.engine._cache.code_version", lambda: "0.1.0+changed-solver")
+    monkeypatch.setattr(
+        "comparisons.engine._store.code_version", lambda package: "0.1.0+changed-solver"
+    )
     assert solve_key(**base) != k0
 
 
@@ -291,8 +329,8 @@ def test_finer_boundary_sampling_keeps_the_node_metrics(tmp_path, small_comparis
 
 def test_direct_equilibrium_equals_the_stepped_limit(tmp_path):
     sc = corners(tmp_path)
-    direct = C.run_discrete(sc)
-    stepped = C.run_discrete(sc, prefer_direct=False)
+    direct = _discrete.run_discrete(sc)
+    stepped = _discrete.run_discrete(sc, prefer_direct=False)
     assert direct.method == "direct" and stepped.method == "step"
     np.testing.assert_allclose(direct.positions, stepped.positions, atol=1e-8)
     assert stepped.residual < 1e-8
@@ -302,11 +340,33 @@ def test_equilibrium_residual_uses_the_crack_elements():
     # the notched uniaxial scene stops at equilibrium with broken bonds: each free element
     # is at the centroid of its neighbours only with x_k + rho (q - k) for broken slots
     sc = load_scene("fig16-notch")
-    state = C.run_discrete(sc)
+    state = _discrete.run_discrete(sc)
     assert state.method == "step" and len(state.result.broken) > 0
     assert state.residual < 1e-8
-    ignoring_cracks = C.equilibrium_residual(sc.model, state.result.state, None, time=state.time)
+    ignoring_cracks = discrete.equilibrium_residual(
+        sc.model, state.result.state, None, time=state.time
+    )
     assert ignoring_cracks > 1e-2
+
+
+def test_residual_of_a_weighted_lattice_uses_its_weights(tmp_path):
+    """The direct equilibrium of a weighted lattice is a fixed point of the weighted rule."""
+    import dataclasses
+
+    from discrete import Lattice
+
+    sc = corners(tmp_path)
+    lat = Lattice(sc.model.lattice.shape, order=2, weights=(1.0, 0.3))
+    sc = dataclasses.replace(sc, model=dataclasses.replace(sc.model, lattice=lat))
+    direct = _discrete.run_discrete(sc)
+    assert direct.method == "direct" and direct.residual < 1e-12
+    stepped = _discrete.run_discrete(sc, prefer_direct=False)
+    np.testing.assert_allclose(stepped.positions, direct.positions, atol=1e-7)
+    # the plain mean over the slots is not the rule of this lattice: it sees a residual
+    state = discrete.padded_with_leaders(sc.model, direct.positions, direct.time)
+    k = lat.true_flat
+    plain = state[k[:, None] + lat.flat_offsets].mean(axis=1) - state[k]
+    assert np.linalg.norm(plain, axis=1).max() > 1e3 * max(direct.residual, 1e-15)
 
 
 def test_not_at_equilibrium_warns(tmp_path, cache):
@@ -315,14 +375,14 @@ def test_not_at_equilibrium_warns(tmp_path, cache):
     )
     text += "[fracture]\nthreshold = 100.0\n"  # fracture bookkeeping: no direct solve
     sc = load_scene(scene_file(tmp_path, text))
-    with pytest.warns(C.EquilibriumWarning, match="not at equilibrium"):
+    with pytest.warns(_discrete.EquilibriumWarning, match="not at equilibrium"):
         cmp = C.compare_scene(sc, models=["homogenized"], cache=cache)
     assert cmp.metrics["time"] == 20.0
     assert cmp.metrics["discrete"]["method"] == "step"
     # the same scene run to equilibrium does not warn
     sc = load_scene(scene_file(tmp_path, text.replace("steps = 20", 'until = "equilibrium"')))
     with warnings.catch_warnings():
-        warnings.simplefilter("error", C.EquilibriumWarning)
+        warnings.simplefilter("error", _discrete.EquilibriumWarning)
         C.compare_scene(sc, models=["homogenized"], cache=cache)
 
 
@@ -336,7 +396,7 @@ def test_scene_without_continuum_is_refused(tmp_path):
 # ------------------------------------------------------------------- output
 def test_write_comparison_files(small_comparison, tmp_path):
     out = tmp_path / "out"
-    C.write_comparison(small_comparison, out)
+    _output.write_comparison(small_comparison, out)
     with np.load(out / "compare.npz") as z:
         for key in ("points", "u_discrete", "u_cauchy", "u_homogenized"):
             assert z[key].shape == (36, 2) and z[key].dtype == np.float64
@@ -359,7 +419,7 @@ def test_write_comparison_is_all_or_nothing(small_comparison, tmp_path, monkeypa
     monkeypatch.setattr(io, "npz_writer", broken_writer)
     out = tmp_path / "new" / "out"
     with pytest.raises(OSError, match="disk full"):
-        C.write_comparison(small_comparison, out)
+        _output.write_comparison(small_comparison, out)
     assert not (tmp_path / "new").exists()
 
 
