@@ -4,14 +4,23 @@ from __future__ import annotations
 
 from ._bench import (
     BENCH_FILE,
-    SECTIONS,
-    BenchConfig,
-    BenchError,
-    benchmark_module,
+    highlights,
     load_bench,
     plot_bench,
     run_bench,
     write_bench,
+)
+from ._bench_config import (
+    SECTIONS,
+    BenchConfig,
+    BenchError,
+    benchmark_module,
+)
+from ._bench_plots import (
+    bench_figures,
+)
+from ._bench_sections import (
+    pareto_front,
 )
 from ._check import (
     REGRESSION_SET,
@@ -44,15 +53,18 @@ from ._stress import (
 )
 
 __all__ = [
-    "SECTIONS",
     "BENCH_FILE",
-    "BenchConfig",
-    "BenchError",
     "run_bench",
+    "highlights",
     "write_bench",
     "load_bench",
     "plot_bench",
+    "SECTIONS",
+    "BenchConfig",
+    "BenchError",
     "benchmark_module",
+    "bench_figures",
+    "pareto_front",
     "REGRESSION_SET",
     "Case",
     "CheckRow",

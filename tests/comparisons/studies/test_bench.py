@@ -11,7 +11,7 @@ import json
 import pytest
 
 from comparisons.cli import main
-from comparisons.studies._bench import (
+from comparisons.studies import (
     SECTIONS,
     BenchConfig,
     BenchError,
