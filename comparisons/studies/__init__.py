@@ -43,13 +43,19 @@ from ._noise import (
 )
 from ._stress import (
     CASES,
-    SIZES,
     STRESS_FILE,
-    StressError,
     load_stress,
-    nonfinite_run,
     run_stress,
+)
+from ._stress_discrete import (
+    nonfinite_run,
+)
+from ._stress_fe import (
     solve_report,
+)
+from ._stress_sizes import (
+    SIZES,
+    StressError,
 )
 
 __all__ = [
@@ -81,11 +87,11 @@ __all__ = [
     "perturb_scene_document",
     "measure_case",
     "CASES",
-    "SIZES",
     "STRESS_FILE",
-    "StressError",
     "run_stress",
     "load_stress",
-    "solve_report",
     "nonfinite_run",
+    "solve_report",
+    "SIZES",
+    "StressError",
 ]

@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from comparisons.cli import main
-from comparisons.studies import _stress as stress
+from comparisons.studies import StressError, load_stress
+from comparisons.studies import _stress_discrete as sd
+from comparisons.studies import _stress_fe as sfe
 
 
 def test_unloaded_lattice_stays_fixed_over_1e5_steps():
-    out = stress.unloaded_fixed("fast")
+    out = sd.unloaded_fixed("fast")
     assert out["steps"] == 100_000
     assert len(out["runs"]) == 4  # r = 1, 2 and spacing 1, 0.1
     assert out["max_deviation"] <= 1e-12, out["runs"]
@@ -20,7 +22,7 @@ def test_unloaded_lattice_stays_fixed_over_1e5_steps():
 
 
 def test_displacement_of_1e3_steps_is_exactly_linear():
-    out = stress.large_displacement("fast")
+    out = sd.large_displacement("fast")
     for row in out["runs"]:
         assert row["finite"]
         assert row["linearity_error_over_U"] <= 1e-8
@@ -28,13 +30,13 @@ def test_displacement_of_1e3_steps_is_exactly_linear():
 
 
 def test_velocity_1e_minus_6_per_step_is_exactly_linear():
-    out = stress.tiny_velocity("fast")
+    out = sd.tiny_velocity("fast")
     assert all(row["relative_error"] <= 1e-8 for row in out["runs"]), out["runs"]
     assert all(row["max_displacement"] > 0 for row in out["runs"])
 
 
 def test_threshold_around_one_gives_no_nan_and_disintegrates_below_one():
-    out = stress.threshold_near_one("fast")
+    out = sd.threshold_near_one("fast")
     below = [r for r in out["runs"] if r["threshold"] < 1 and not r["loaded"]]
     assert below and all(r["broken_at_step_1"] == r["bonds"] for r in below)
     assert all(r["finite"] for r in out["runs"])
@@ -42,14 +44,14 @@ def test_threshold_around_one_gives_no_nan_and_disintegrates_below_one():
 
 
 def test_rho_zero_and_every_bond_broken_stay_finite():
-    a = stress.rho_zero("fast")
-    b = stress.every_bond_broken("fast")
+    a = sd.rho_zero("fast")
+    b = sd.every_bond_broken("fast")
     assert a["ok"] and all(r["broken"] > 0 for r in a["runs"])
     assert b["ok"] and all(r["inner_max_move"] <= 1e-12 for r in b["runs"])
 
 
 def test_lattices_smaller_than_the_range_and_strips_match_the_oracle():
-    out = stress.small_lattices("fast")
+    out = sd.small_lattices("fast")
     shapes = {(tuple(r["shape"]), r["r"]) for r in out["runs"]}
     assert ((2, 2), 2) in shapes and ((1, 12), 1) in shapes and ((12, 1), 2) in shapes
     assert max(r["kernel_vs_oracle"] for r in out["runs"]) <= 1e-12
@@ -57,7 +59,7 @@ def test_lattices_smaller_than_the_range_and_strips_match_the_oracle():
 
 
 def test_long_fracture_runs_are_bitwise_reproducible():
-    out = stress.reproducible("fast")
+    out = sd.reproducible("fast")
     assert out["broken"] > 0
     assert out["identical"] == {"again": True, "chunk_997": True, "chunk_1": True}
 
@@ -68,8 +70,8 @@ def test_overflow_names_the_step_and_element_and_the_oracle_agrees():
 
     start = Initial(kind="scaled", factor=1.6e308 / 2.5)  # 6 x 6: |X - c| <= 2.5
     for r in (1, 2):
-        m = stress._model((6, 6), r, [LeaderGroup(((0, 0),), Still())], initial=start)
-        got = stress.nonfinite_run(m, 10)
+        m = sd._model((6, 6), r, [LeaderGroup(((0, 0),), Still())], initial=start)
+        got = sd.nonfinite_run(m, 10)
         assert got["ok"], got
         assert got["step"] == 1 and got["previous_step_finite"]
         with np.errstate(all="ignore"):
@@ -82,17 +84,17 @@ def test_overflow_from_a_fast_leader_names_an_element():
     from discrete import Velocity
 
     for r in (1, 2):
-        m = stress._model((6, 6), r, [stress._vertex((6, 6), Velocity((1e306, 1e306)))])
-        got = stress.nonfinite_run(m, 170)
+        m = sd._model((6, 6), r, [sd._vertex((6, 6), Velocity((1e306, 1e306)))])
+        got = sd.nonfinite_run(m, 170)
         assert got["step"] is not None and got["previous_step_finite"], got["message"]
 
 
 def test_fe_limits_report_residual_and_condition_or_raise():
-    lim = stress.gradient_length_limits("fast")
+    lim = sfe.gradient_length_limits("fast")
     assert lim["tends_to_cauchy"], [
         (r["length"], r.get("difference_to_cauchy_over_U")) for r in lim["runs"]
     ]
-    inc = stress.nearly_incompressible("fast")
+    inc = sfe.nearly_incompressible("fast")
     assert inc["poisson_half_refused"]
     for row in lim["runs"] + [inc["runs"][-1]["p1"], inc["runs"][-1]["p2"]]:
         assert ("raised" in row) or (row["residual"] <= 1e-8 and row["condition"] > 0), row
@@ -103,7 +105,7 @@ def test_fe_limits_report_residual_and_condition_or_raise():
 
 
 def test_argyris_refinement_reports_condition_growth():
-    out = stress.argyris_floor("fast")
+    out = sfe.argyris_floor("fast")
     conds = [r["condition"] for r in out["runs"]]
     assert all(r["residual"] <= 1e-8 for r in out["runs"])
     assert conds == sorted(conds)  # the condition estimate grows with refinement
@@ -114,11 +116,11 @@ def test_solve_report_flags_garbage(monkeypatch):
     """A solution that does not reproduce its patch displacement is not ok."""
     from continuum import solve_cauchy
 
-    prob, Material = stress._corner_problem("fast")
-    kw = stress._mesh_kw(prob, "fast", 0)
+    prob, Material = sfe._corner_problem("fast")
+    kw = sfe._mesh_kw(prob, "fast", 0)
     sol = solve_cauchy(prob, Material(), degree=1, **kw)
     sol.u = sol.u * 1.5  # wrong by construction
-    assert not stress.solve_report(lambda: sol, prob)["ok"]
+    assert not sfe.solve_report(lambda: sol, prob)["ok"]
 
 
 def test_stress_cli_writes_json(tmp_path):
@@ -129,8 +131,8 @@ def test_stress_cli_writes_json(tmp_path):
     )
     doc = json.loads((out / "stress.json").read_text())
     assert set(doc["cases"]) == {"rho_zero", "reproducible"} and doc["ok"] is True
-    assert stress.load_stress(out) == doc
-    with pytest.raises(stress.StressError, match="no stress results"):
-        stress.load_stress(tmp_path)
+    assert load_stress(out) == doc
+    with pytest.raises(StressError, match="no stress results"):
+        load_stress(tmp_path)
     assert main(["stress", "--fast", "--only", "nope", "--out", str(tmp_path / "x")]) == 2
     assert not (tmp_path / "x").exists()
