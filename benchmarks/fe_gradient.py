@@ -1,6 +1,6 @@
 """Run time against error of the second-gradient (Argyris) solver on the opposed-corner problem.
 
-Problem (SPEC 6, Fig 8): cells domain ``[-0.5, 11.5]^2``, rigid patches of
+Problem (the paper's Fig 8): cells domain ``[-0.5, 11.5]^2``, rigid patches of
 half-width 0.5 at ``(0, 0)`` and ``(11, 11)`` moved by ``(-U, -U)`` and
 ``(U, U)`` (``U = 1``; the problem is linear), ``E = 1``, ``nu = 0``, plane
 strain, ``l = 1``; and the same with ``load = "point"``.
@@ -17,13 +17,13 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import time
 from typing import Any
 
 import numpy as np
 
+from comparisons.studies.benchmarks import save_json
 from continuum.gradient import refine_towards, singular_points, solve_gradient
 from continuum.mesh import square_mesh
 from continuum.problem import Material, PatchLoad, PointLoad, Problem, Rectangle
@@ -169,8 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     result = run_gradient_bench(quick=args.quick)
     print(_table(result))  # noqa: T201 - command-line output
     if args.out:
-        with open(args.out, "w") as fh:
-            json.dump(result, fh, indent=2)
+        save_json(args.out, result)
     return 0
 
 

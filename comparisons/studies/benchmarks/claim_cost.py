@@ -9,7 +9,7 @@ shipped opposed-corner scenes (``fig8-fni``, ``fig8-sni``):
   the reference is the finest level of the sequence below;
 * ``t_D``: the discrete model's time to give that shape, both as the paper
   computes it (time stepping until equilibrium, kernel time without
-  compilation) and by the direct sparse solve (SPEC 2.6); medians;
+  compilation) and by the direct sparse equilibrium solve; medians;
 * the FE refinement sequence of each model, starting from two uniform meshes
   coarser than the solvers' level 0 (levels -2, -1: mesh size side/2, side/4;
   level 0 is side/8 graded), so that the crude end where the FE error meets
@@ -25,7 +25,6 @@ Run: ``python benchmarks/claim_cost.py [--quick] [--json out.json]``.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import time
 from pathlib import Path
@@ -33,9 +32,9 @@ from pathlib import Path
 import numpy as np
 
 import discrete
-from comparisons.engine._compare import solve_model
-from comparisons.engine._mapping import continuum_setup
+from comparisons.engine import continuum_setup, solve_model
 from comparisons.scenes import load_scene
+from comparisons.studies.benchmarks import save_json
 
 #: Argyris solves grow fast: the second-gradient sequence uses at most this many levels
 GRADIENT_LEVELS = 3
@@ -208,7 +207,7 @@ def main(argv=None) -> int:
                 f"-> t_FE(e_D) {m['fe_seconds_for_e_D']}"
             )
     if args.json:
-        args.json.write_text(json.dumps(res, indent=1))
+        save_json(args.json, res)
     return 0
 
 

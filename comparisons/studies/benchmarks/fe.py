@@ -1,4 +1,4 @@
-"""FE benchmark: time against error for the Cauchy and homogenized solvers (issue 4).
+"""FE benchmark: time against error for the Cauchy and homogenized solvers.
 
 On the paper's opposed-corner problem (cells domain ``[-0.5, 11.5]^2``, patches
 of half-width 0.5 at (0, 0) and (11, 11) moved by ``(-U, -U)`` and ``(U, U)``):
@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from comparisons.studies.benchmarks import save_json
 from continuum import (
     Material,
     PatchLoad,
@@ -195,8 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     levels = (0, 1, 2) if args.quick else (0, 1, 2, 3)
     res = run_fe_bench(levels=levels, repeat=args.repeat)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(res, indent=1))
+    save_json(args.out, res)
     for name, seq in res["sequences"].items():
         print(f"{name}: ndofs {seq['ndofs']}")
         errs = " ".join(f"{e:.2e}" for e in seq["error_finest"])

@@ -6,8 +6,8 @@ blocks of side ``1/12`` pulled apart along the diagonal by ``(-U, -U)`` and
 multiple of 12, unit spacing) covers it cell by cell: true element ``k`` sits
 at ``(k + 1/2) / L``, the leaders are the ``L/12 x L/12`` true elements of each
 corner block, moved by ``+-U L`` lattice steps and held; the equilibrium is
-solved directly (SPEC 2.6). The continuum is the homogenized limit (SPEC 4c:
-each component harmonic, free boundary) with the two corner blocks as rigid
+solved directly (one sparse solve). The continuum is the homogenized limit
+(each component harmonic, free boundary) with the two corner blocks as rigid
 patches, solved once with P2 refined until the probe values change by less
 than ``fe_tolerance`` (relative to ``U``) between two levels; the lattice error
 is then far above the FE error.
@@ -23,7 +23,6 @@ Run: ``python benchmarks/lattice_size.py [--sizes 12 24 48 96] [--json out.json]
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 import time
@@ -31,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from comparisons.studies.benchmarks import save_json
 from continuum import PatchLoad, Problem, Rectangle, solve_homogenized, solve_to_tolerance
 from discrete import Lattice, LeaderGroup, Model, Velocity, equilibrium
 
@@ -193,7 +193,7 @@ def main(argv=None) -> int:
             f"max {rm if rm is None else round(rm, 2)}"
         )
     if args.json:
-        args.json.write_text(json.dumps(res, indent=1))
+        save_json(args.json, res)
     return 0 if all(math.isfinite(v) for rows in res["orders"].values() for v in rows["rms"]) else 1
 
 

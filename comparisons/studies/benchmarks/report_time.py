@@ -13,7 +13,6 @@ Run: ``python benchmarks/report_time.py [--tiny] [--repeat 1] [--json out.json]`
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import statistics
@@ -22,6 +21,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from comparisons.studies.benchmarks import save_json
 
 
 def _command() -> list[str]:
@@ -106,7 +107,7 @@ def main(argv=None) -> int:
         f"warm {res['warm_seconds']:.1f} s (ok={res['ok']})"
     )
     if args.json:
-        args.json.write_text(json.dumps(res, indent=1))
+        save_json(args.json, res)
     return 0 if res["ok"] else 1
 
 

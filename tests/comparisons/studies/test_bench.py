@@ -98,3 +98,28 @@ def test_unknown_section_is_a_one_line_error(tmp_path, capsys):
     assert "warp" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
     assert set(SECTIONS) == {"kernel", "fe", "lattice", "claim", "needs", "report"}
+
+
+def test_benchmark_json_goes_through_the_one_writer_with_provenance(tmp_path):
+    from comparisons.provenance import provenance
+    from comparisons.studies.benchmarks import save_json
+
+    target = tmp_path / "new" / "dir" / "out.json"
+    assert save_json(target, {"rate": float("nan"), "sizes": (12, 24)}) == target
+    back = json.loads(target.read_text())
+    assert back["provenance"] == json.loads(json.dumps(provenance()))
+    assert back["rate"] is None and back["sizes"] == [12, 24]  # NaN -> null, as everywhere
+    assert [p.name for p in target.parent.iterdir()] == ["out.json"]  # no temporary left
+
+
+def test_benchmark_script_writes_its_json_with_provenance(tmp_path, monkeypatch, capsys):
+    from comparisons.studies.benchmarks import report_time
+
+    fake = {"cold_seconds": 2.0, "warm_seconds": 1.0, "ok": True, "runs": []}
+    monkeypatch.setattr(report_time, "time_report", lambda **kw: dict(fake, tiny=kw["tiny"]))
+    out = tmp_path / "r" / "report_time.json"
+    assert report_time.main(["--tiny", "--json", str(out)]) == 0
+    back = json.loads(out.read_text())
+    assert back["tiny"] is True and back["cold_seconds"] == 2.0
+    assert {"git", "packages", "code"} <= set(back["provenance"])
+    assert "cold 2.0 s" in capsys.readouterr().out

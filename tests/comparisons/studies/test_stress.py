@@ -1,4 +1,4 @@
-"""Numerical stress tests (issue 6, item 3), fast sizes; `centroid-fe stress` runs them large."""
+"""Numerical stress tests at the fast sizes; `centroid-fe stress` runs them large."""
 
 from __future__ import annotations
 
