@@ -127,7 +127,11 @@ def gradient_length_limits(size: str = "fast") -> dict:
 
 
 def nearly_incompressible(size: str = "fast") -> dict:
-    """``nu -> 0.5``: P1 locks, P2 much less; every solve verified or raising; 0.5 refused."""
+    """``nu -> 0.5``: P1 locks, P2 much less; every solve verified or raising; 0.5 refused.
+
+    The well-posed end (the first ``nu``, 0.3) must be solved and verified by both
+    elements: a study in which every solve raised has shown nothing.
+    """
     from continuum import ContinuumError, solve_cauchy
 
     prob, Material = _corner_problem(size)
@@ -155,14 +159,18 @@ def nearly_incompressible(size: str = "fast") -> dict:
         refused = False
     except ContinuumError:
         refused = True
-    return {"level": level, "runs": runs, "poisson_half_refused": refused, "ok": ok and refused}
+    solved = all("raised" not in runs[0][f"p{deg}"] for deg in (1, 2))
+    return {"level": level, "runs": runs, "poisson_half_refused": refused,
+            "ok": ok and refused and solved}  # fmt: skip
 
 
 def argyris_floor(size: str = "fast") -> dict:
     """Argyris refinement towards the round-off floor: residual, condition, level differences.
 
     Uniform meshes (h = 1 a, no grading) refined level by level, on the 4 x 4
-    (fast) or the paper's 12 x 12 (large) opposed-corner problem.
+    (fast) or the paper's 12 x 12 (large) opposed-corner problem. The coarsest
+    mesh, far from the floor, must be solved and verified (a study in which
+    every solve raised has shown nothing).
     """
     from continuum import square_mesh
     from continuum.gradient import solve_gradient
@@ -180,4 +188,4 @@ def argyris_floor(size: str = "fast") -> dict:
         ok &= row["ok"]
         prev = row
         runs.append({"level": lv, **_strip(row)})
-    return {"levels": list(levels), "runs": runs, "ok": ok}
+    return {"levels": list(levels), "runs": runs, "ok": ok and "raised" not in runs[0]}

@@ -89,25 +89,54 @@ def test_overflow_from_a_fast_leader_names_an_element():
         assert got["step"] is not None and got["previous_step_finite"], got["message"]
 
 
-def test_fe_limits_report_residual_and_condition_or_raise():
+def _verified(row: dict) -> bool:
+    """A solve that returned (no ContinuumError) a finite solution with a small residual."""
+    if "raised" in row:
+        return False
+    return row["finite"] and row["residual"] <= 1e-8 and row["condition"] > 0
+
+
+def test_fe_limits_report_residual_and_condition():
+    """At the fast sizes every solve is well inside double precision: each must be verified.
+
+    (The large study may legitimately raise near the round-off floor; here a raise is a
+    failure, so a study in which the solves raise cannot pass.)
+    """
     lim = sfe.gradient_length_limits("fast")
     assert lim["tends_to_cauchy"], [
         (r["length"], r.get("difference_to_cauchy_over_U")) for r in lim["runs"]
     ]
     inc = sfe.nearly_incompressible("fast")
     assert inc["poisson_half_refused"]
-    for row in lim["runs"] + [inc["runs"][-1]["p1"], inc["runs"][-1]["p2"]]:
-        assert ("raised" in row) or (row["residual"] <= 1e-8 and row["condition"] > 0), row
+    rows = [lim["cauchy"], *lim["runs"]] + [r[f"p{d}"] for r in inc["runs"] for d in (1, 2)]
+    assert len(rows) == 1 + 4 + 3 * 2
+    assert all(_verified(row) for row in rows), [row for row in rows if not _verified(row)]
     # P1 locks as nu -> 0.5: its distance to P2 grows
     gaps = [r["p1_vs_p2_over_U"] for r in inc["runs"]]
     assert gaps[-1] > gaps[0]
     assert lim["ok"] and inc["ok"]
 
 
+def test_a_fe_study_whose_every_solve_raised_is_not_ok(monkeypatch):
+    """Raising is an allowed answer for one solve, never for a whole study."""
+    import continuum
+    import continuum.gradient
+    from continuum import ContinuumError
+
+    def refuse(*args, **kwargs):
+        raise ContinuumError("refused by the test")
+
+    monkeypatch.setattr(continuum, "solve_cauchy", refuse)
+    monkeypatch.setattr(continuum.gradient, "solve_gradient", refuse)
+    for case in (sfe.gradient_length_limits, sfe.nearly_incompressible, sfe.argyris_floor):
+        out = case("fast")
+        assert not out["ok"], case.__name__
+
+
 def test_argyris_refinement_reports_condition_growth():
     out = sfe.argyris_floor("fast")
     conds = [r["condition"] for r in out["runs"]]
-    assert all(r["residual"] <= 1e-8 for r in out["runs"])
+    assert len(out["runs"]) == 4 and all(_verified(r) for r in out["runs"])
     assert conds == sorted(conds)  # the condition estimate grows with refinement
     assert out["ok"]
 
