@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 
 from comparisons.cli import main
@@ -53,7 +54,6 @@ def test_document_fields(doc):
     for key in ("opposed_corners", "vertex"):
         seq = doc["fe"]["problems"][key]["models"]["cauchy_p1"]
         assert len(seq["seconds"]) == len(seq["error_finest"]) == 3
-        assert seq["error_finest"][-1] == 0 and seq["rate"] is not None
         front = doc["fe"]["problems"][key]["pareto"]
         assert front and all(
             b["error"] < a["error"] for a, b in zip(front, front[1:], strict=False)
@@ -73,6 +73,43 @@ def test_document_fields(doc):
     assert all(m["warm_cached"] for m in need["fe_cache"]["refinement"].values())
     assert {"energy_overhead", "trajectory_overhead"} <= set(need["history"])
     assert "fe_cache_speedup" in doc["highlights"]
+
+
+@pytest.mark.parametrize(
+    ("key", "scene_name"), [("opposed_corners", "fig8-fni"), ("vertex", "fig5-static-fni")]
+)
+def test_fe_errors_are_those_of_the_named_levels_and_fall_at_the_p1_rate(doc, key, scene_name):
+    """The P1 sequence (levels 1, 2, 3: one finer than the configured 0, 1, 2) converges.
+
+    Its errors fall level by level at an observed order between 0.8 and 2.2 (P1 at
+    the nodes: 2 at most, less with the patch corners). Its coarsest error against
+    its own finest level is checked against an independent reference computed here,
+    Cauchy P2 at level 2 (its error is below 5e-5 U): both must agree to within the
+    finest level's own error, which two halvings make well below a quarter.
+    """
+    from comparisons.engine import continuum_setup
+    from comparisons.scenes import load_scene
+    from continuum import solve_cauchy
+
+    seq = doc["fe"]["problems"][key]["models"]["cauchy_p1"]
+    assert seq["levels"] == [1, 2, 3]
+    e = seq["error_finest"]
+    assert e[0] > e[1] > 0 and seq["estimate"][0] > seq["estimate"][1] > 0
+    assert 0.8 <= seq["rate"] <= 2.2, seq["rate"]
+    assert all(0.8 <= r <= 2.2 for r in seq["rates_finest"]), seq["rates_finest"]
+
+    scene = load_scene(scene_name)
+    setup = continuum_setup(scene.model, scene.continuum)
+    probes = scene.model.lattice.reference().reshape(-1, 2)
+
+    def at(degree: int, level: int):
+        sol = solve_cauchy(setup.problem, setup.material, degree=degree, level=level,
+                           condition=False)  # fmt: skip
+        return sol.evaluate(probes)
+
+    reference = at(2, 2)
+    true_error = float(np.max(np.hypot(*(at(1, 1) - reference).T))) / setup.scale
+    assert abs(e[0] - true_error) <= 0.25 * true_error, (e[0], true_error)
 
 
 def test_write_and_load_round_trip(doc, tmp_path):
