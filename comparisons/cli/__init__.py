@@ -13,28 +13,38 @@ discrete-only ``centroid-fe run`` must not load them (tested).
 :func:`main` is the only place that turns exceptions into exit codes: a
 :class:`comparisons.errors.UserError` (e.g. a ``SceneError``) becomes one line
 on stderr, ``centroid-fe: error: <file>: <key>: <problem>``, and its
-``exit_code`` (2 for bad input); Ctrl-C becomes exit code 130. Warnings
-(e.g. a scene key that has no effect) print as ``centroid-fe: warning: ...``.
+``exit_code`` (2 for bad input); Ctrl-C becomes exit code 130. SIGTERM (what
+``timeout``, CI and schedulers send) unwinds the same way, as :class:`Terminated`
+raised in the main thread, and becomes exit code 143: atomic writes clean up
+after both. A verb that keeps partial results says so in the interrupt's
+message (e.g. ``stress``); otherwise the line reads "nothing was written".
+Warnings (e.g. a scene key that has no effect) print as ``centroid-fe: warning: ...``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
 import os
+import signal
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from ..errors import UserError
 
-__all__ = ["VERBS", "build_parser", "main"]
+__all__ = ["VERBS", "Terminated", "build_parser", "main"]
 
 #: The verbs, in the order ``--help`` lists them.
 VERBS = ("run", "scenes", "compare", "check", "report", "crack", "critical", "bench", "stress")
 
 PROG = "centroid-fe"
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that the run unwinds exactly as on Ctrl-C."""
 
 
 def _verb_modules() -> dict:
@@ -71,19 +81,52 @@ def main(argv: Sequence[str] | None = None) -> int:
         format=f"{PROG}: %(levelname)s: %(message)s",
     )
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _sigterm_as_interrupt():
             warnings.showwarning = _show_warning
             return int(modules[args.verb].run(args))
     except UserError as e:
         print(f"{PROG}: error: {_one_line(str(e))}", file=sys.stderr)
         return e.exit_code
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; nothing was written", file=sys.stderr)
+    except KeyboardInterrupt as e:
+        what = _one_line(str(e)) or "nothing was written"
+        if isinstance(e, Terminated):
+            print(f"{PROG}: terminated (SIGTERM); {what}", file=sys.stderr)
+            return 143
+        print(f"{PROG}: interrupted; {what}", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `centroid-fe check | head`: the reader left, not an error of ours
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush stays quiet
         return 0
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """While a verb runs, SIGTERM does what SIGINT would do; the old handler is restored after.
+
+    With Python's own SIGINT handler in place that is raising :class:`Terminated`.
+    When SIGINT has been redirected for a moment (the atomic writer holds it back
+    while it renames finished files into place), SIGTERM follows the same redirect.
+    """
+
+    def on_sigterm(signum, frame) -> None:
+        on_sigint = signal.getsignal(signal.SIGINT)
+        if on_sigint is signal.SIG_IGN:
+            return
+        if callable(on_sigint) and on_sigint is not signal.default_int_handler:
+            on_sigint(signum, frame)
+            return
+        raise Terminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
+    except ValueError:  # not the main thread: signals stay with whoever owns them
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

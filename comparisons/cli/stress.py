@@ -39,12 +39,20 @@ def run(args: argparse.Namespace) -> int:
 
     out = check_output_dir(args.out)
     only = args.only.split(",") if args.only else None
+    saved: list[int] = []
 
     def save(doc: dict) -> None:  # after every case: a stopped study keeps its results
         write_outputs(out, {STRESS_FILE: json_writer(doc)})
+        saved.append(len(doc["cases"]))
 
-    with progress("stress", None, quiet=args.quiet) as bar:
-        doc = run_stress("fast" if args.fast else "large", only, progress=bar, on_case=save)
+    try:
+        with progress("stress", None, quiet=args.quiet) as bar:
+            doc = run_stress("fast" if args.fast else "large", only, progress=bar, on_case=save)
+    except KeyboardInterrupt as e:  # Ctrl-C or SIGTERM: say what the finished cases left
+        if saved:
+            kept = f"kept {out / STRESS_FILE} with the {saved[-1]} finished case(s)"
+            raise type(e)(kept) from None
+        raise
     if not args.quiet:
         for name, case in doc["cases"].items():
             print(f"{name}: {'ok' if case['ok'] else 'FAILED'} ({doc['seconds'][name]:.1f} s)")

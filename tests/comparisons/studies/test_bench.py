@@ -7,10 +7,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import comparisons
 from comparisons.cli import main
 from comparisons.studies import (
     SECTIONS,
@@ -160,3 +167,83 @@ def test_benchmark_script_writes_its_json_with_provenance(tmp_path, monkeypatch,
     assert back["tiny"] is True and back["cold_seconds"] == 2.0
     assert {"git", "packages", "code"} <= set(back["provenance"])
     assert "cold 2.0 s" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------ SIGTERM
+def _cli(args: list[str], tmp_path, **env) -> subprocess.Popen:
+    """``centroid-fe ARGS`` in a subprocess of its own (cwd ``tmp_path``)."""
+    root = Path(comparisons.__file__).resolve().parents[1]
+    code = "import sys; from comparisons.cli import main; sys.exit(main())"
+    return subprocess.Popen(
+        [sys.executable, "-c", code, *args],
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(root), **env},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def _wait_for(proc: subprocess.Popen, ready, timeout: float = 120.0) -> None:
+    """Poll until ``ready()``; fail with the process's stderr if it ends first."""
+    deadline = time.monotonic() + timeout
+    while not ready():
+        if proc.poll() is not None:
+            pytest.fail(f"exited {proc.returncode} before the work began: {proc.stderr.read()}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail("the work did not begin in time")
+        time.sleep(0.05)
+
+
+def test_sigterm_mid_run_leaves_nothing_and_says_so_in_one_line(tmp_path):
+    """Stopped inside the report timing (its child report running): exit 143, nothing left."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    out = tmp_path / "out"
+    proc = _cli(["bench", "--tiny", "--only", "report", "--quiet", "--out", str(out)], tmp_path,
+                TMPDIR=str(tmp))  # fmt: skip
+    _wait_for(proc, lambda: any(tmp.glob("centroid-report-bench-*/cache0")))
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines() == ["centroid-fe: terminated (SIGTERM); nothing was written"]
+    assert not out.exists()
+    assert not list(tmp.glob("centroid-report-bench-*"))  # its scratch directory is gone too
+
+
+def test_sigterm_during_the_write_leaves_no_file_and_no_directory(tmp_path, monkeypatch, capsys):
+    import comparisons.io as cio
+    import comparisons.studies as studies
+
+    doc = {"format": 1, "config": "tiny", "sections": [], "seconds": {"total": 0.0},
+           "errors": {}, "highlights": {}}  # fmt: skip
+    monkeypatch.setattr(studies, "run_bench", lambda **kw: doc)
+    real = cio.json_writer
+
+    def terminated_while_writing(obj):
+        write = real(obj)
+
+        def writer(fh):
+            write(fh)
+            os.kill(os.getpid(), signal.SIGTERM)
+
+        return writer
+
+    monkeypatch.setattr(cio, "json_writer", terminated_while_writing)
+
+    def unhandled(signum, frame):  # only reached if main installed no handler
+        raise AssertionError("SIGTERM not turned into an interrupt")
+
+    previous = signal.signal(signal.SIGTERM, unhandled)
+    try:
+        code = main(["bench", "--tiny", "--only", "lattice", "--no-plots", "--quiet",
+                     "--out", str(tmp_path / "new" / "out")])  # fmt: skip
+        assert signal.getsignal(signal.SIGTERM) is unhandled  # restored after the verb
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert code == 143
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "centroid-fe: terminated (SIGTERM); nothing was written"
+    ]
+    assert list(tmp_path.iterdir()) == []  # no temporary, no directory the run created

@@ -3,10 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import comparisons
 from comparisons.cli import main
 from comparisons.studies import StressError, load_stress
 from comparisons.studies import _stress_discrete as sd
@@ -165,3 +172,28 @@ def test_stress_cli_writes_json(tmp_path):
         load_stress(tmp_path)
     assert main(["stress", "--fast", "--only", "nope", "--out", str(tmp_path / "x")]) == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_sigterm_mid_study_keeps_the_finished_cases_and_nothing_else(tmp_path):
+    """Stopped in the second case: exit 143, one line, stress.json holds the first case only."""
+    root = Path(comparisons.__file__).resolve().parents[1]
+    out = tmp_path / "out"
+    code = "import sys; from comparisons.cli import main; sys.exit(main())"
+    args = ["stress", "--fast", "--only", "rho_zero,small_lattices", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen([sys.executable, "-c", code, *args], cwd=tmp_path,
+                            env={**os.environ, "PYTHONPATH": str(root)},
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    deadline = time.monotonic() + 120
+    while not (out / "stress.json").exists():  # written when the first case is done
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.monotonic() < deadline, "the first case did not finish in time"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("centroid-fe: terminated (SIGTERM); kept "), err
+    assert "1 finished case" in lines[0]
+    assert [p.name for p in out.iterdir()] == ["stress.json"]  # no temporary beside it
+    doc = load_stress(out)
+    assert list(doc["cases"]) == ["rho_zero"] and doc["complete"] is False
