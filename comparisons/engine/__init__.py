@@ -43,6 +43,12 @@ from ._griffith import (
     griffith_table,
     paper_breaking_energy,
 )
+from ._local import (
+    NODES,
+    local_convexity,
+    local_polygon,
+    turning_angles,
+)
 from ._mapping import (
     ComparisonError,
     ContinuumSetup,
@@ -120,6 +126,10 @@ __all__ = [
     "bond_count",
     "griffith_table",
     "griffith_for_model",
+    "NODES",
+    "turning_angles",
+    "local_convexity",
+    "local_polygon",
     "ComparisonError",
     "ContinuumSetup",
     "continuum_domain",

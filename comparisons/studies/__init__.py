@@ -4,14 +4,23 @@ from __future__ import annotations
 
 from ._bench import (
     BENCH_FILE,
-    SECTIONS,
-    BenchConfig,
-    BenchError,
-    benchmark_module,
+    highlights,
     load_bench,
     plot_bench,
     run_bench,
     write_bench,
+)
+from ._bench_config import (
+    SECTIONS,
+    BenchConfig,
+    BenchError,
+    benchmark_module,
+)
+from ._bench_plots import (
+    bench_figures,
+)
+from ._bench_sections import (
+    pareto_front,
 )
 from ._check import (
     REGRESSION_SET,
@@ -34,25 +43,34 @@ from ._noise import (
 )
 from ._stress import (
     CASES,
-    SIZES,
     STRESS_FILE,
-    StressError,
     load_stress,
-    nonfinite_run,
     run_stress,
+)
+from ._stress_discrete import (
+    nonfinite_run,
+)
+from ._stress_fe import (
     solve_report,
+)
+from ._stress_sizes import (
+    SIZES,
+    StressError,
 )
 
 __all__ = [
-    "SECTIONS",
     "BENCH_FILE",
-    "BenchConfig",
-    "BenchError",
     "run_bench",
+    "highlights",
     "write_bench",
     "load_bench",
     "plot_bench",
+    "SECTIONS",
+    "BenchConfig",
+    "BenchError",
     "benchmark_module",
+    "bench_figures",
+    "pareto_front",
     "REGRESSION_SET",
     "Case",
     "CheckRow",
@@ -69,11 +87,11 @@ __all__ = [
     "perturb_scene_document",
     "measure_case",
     "CASES",
-    "SIZES",
     "STRESS_FILE",
-    "StressError",
     "run_stress",
     "load_stress",
-    "solve_report",
     "nonfinite_run",
+    "solve_report",
+    "SIZES",
+    "StressError",
 ]
