@@ -1,4 +1,4 @@
-"""``centroid-fe stencil``: moments, continuum-limit coefficients and stability of a neighbourhood."""
+"""``centroid-fe stencil``: moments, continuum limit and stability of a neighbourhood."""
 
 from __future__ import annotations
 
