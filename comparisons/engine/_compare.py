@@ -43,6 +43,7 @@ from . import _metrics as M
 from ._cache import FECache, FEValues
 from ._discrete import DiscreteState, check_equilibrium, discrete_metrics, run_discrete
 from ._fe import MODELS, fe_values
+from ._local import local_convexity
 from ._mapping import ComparisonError, ContinuumSetup, continuum_setup
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -106,7 +107,15 @@ def _vertex_key(k: tuple[int, int]) -> str:
     return f"{k[0]},{k[1]}"
 
 
-def _shape_metrics(poly: np.ndarray, centres: dict[str, np.ndarray], geo: _Geometry) -> dict:
+def _shape_metrics(
+    poly: np.ndarray, centres: dict[str, np.ndarray], geo: _Geometry, node_poly: np.ndarray
+) -> dict:
+    """Area, global and near-vertex hull defects of ``poly``; local measures of ``node_poly``.
+
+    ``node_poly`` is the deformed boundary through the lattice's boundary nodes
+    only (no finer sampling), so the local measures of every model are taken at
+    the very same material points as the lattice's.
+    """
     return {
         "area": M.polygon_area(poly) / geo.a**2,
         "convexity_defect": M.convexity_defect(poly, unit=geo.a),
@@ -114,7 +123,22 @@ def _shape_metrics(poly: np.ndarray, centres: dict[str, np.ndarray], geo: _Geome
             name: M.convexity_defect(poly, centre=c, radius=geo.radius, unit=geo.a)
             for name, c in centres.items()
         },
+        "local": _local_metrics(node_poly, geo),
     }
+
+
+def _local_metrics(node_poly: np.ndarray, geo: _Geometry) -> dict:
+    """Turning angles and local-hull defect at every loaded lattice corner."""
+    ny = int(np.unique(geo.points[:, 1]).size)
+    nx = len(geo.points) // ny
+    ref = geo.points[geo.loop]
+    out = {}
+    for k in geo.vertices:
+        if k[0] not in (0, nx - 1) or k[1] not in (0, ny - 1):
+            continue  # a loaded node mid-edge has no corner to turn
+        v = int(np.flatnonzero(geo.loop == k[0] * ny + k[1])[0])
+        out[_vertex_key(k)] = local_convexity(node_poly, ref, v, a=geo.a)
+    return out
 
 
 def _model_metrics(
@@ -135,7 +159,7 @@ def _model_metrics(
         "max": M.max_error(u_disc, u_nodes, U),
         "hausdorff": M.hausdorff(disc_poly, poly) / U,
     }
-    out.update(_shape_metrics(poly, centres, geo))
+    out.update(_shape_metrics(poly, centres, geo, geo.points[geo.loop] + u_nodes[geo.loop]))
     return out
 
 
@@ -335,7 +359,7 @@ def compare_scene(
         _vertex_key(k): points[k[0] * ny + k[1]] + u_disc[k[0] * ny + k[1]] for k in geo.vertices
     }
     disc = discrete_metrics(scene, state)
-    disc.update(_shape_metrics(disc_poly, centres, geo))
+    disc.update(_shape_metrics(disc_poly, centres, geo, disc_poly))
     disc["residual"] = state.residual / U
     disc["dee"] = float(disc["dee"])
 

@@ -165,6 +165,8 @@ def continuum_setup(
     a = lat.spacing
     T = comparison_time(model, time)
     rect = continuum_domain(lat.shape, a, spec.domain)
+    if spec.offset != 0.0:
+        rect = rect.grown(spec.offset * a)
     load_kind = spec.load
     if load_kind not in ("patch", "point"):
         raise ComparisonError(f"continuum load {load_kind!r} unknown; pick 'patch' or 'point'")

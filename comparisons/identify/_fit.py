@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._objective import Objective, Parameter
+from ._objective import Objective
 
 __all__ = ["GRID", "GRID_LEVEL", "Identification", "fit", "poisson_2d", "describe"]
 
@@ -76,12 +76,11 @@ class Identification:
     poisson_2d: float | None = None
 
 
-def _grid_axes(params: tuple[Parameter, ...]) -> list[np.ndarray]:
+def _grid_axes(bounds: list[tuple[float, float]]) -> list[np.ndarray]:
     """Cell-centred grids: ``n`` points inside each range, none on a bound."""
-    n = GRID.get(len(params), 4)
+    n = GRID.get(len(bounds), 4)
     axes = []
-    for p in params:
-        lo, hi = p.inside()
+    for lo, hi in bounds:
         axes.append(lo + (hi - lo) * (np.arange(n) + 0.5) / n)
     return axes
 
@@ -216,11 +215,11 @@ def fit(
     """
     t0 = time.perf_counter()
     params = obj.params
-    bounds = [p.inside() for p in params]
+    bounds = [obj.bounds(p) for p in params]
     defaults = obj.defaults()
 
     # 1. grid
-    axes = _grid_axes(params)
+    axes = _grid_axes(bounds)
     grid = []
     for x in np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(params)):
         xt = tuple(float(v) for v in x)

@@ -137,6 +137,12 @@ class Objective:
             self.time = None
         self.spec = self.scene.continuum
 
+    def bounds(self, p: Parameter) -> tuple[float, float]:
+        """The interval the fit may use for ``p`` (``offset >= 0`` on the nodes domain)."""
+        if p.name == "offset" and self.spec.domain == "nodes":
+            return dataclasses.replace(p, lower=0.0, lower_closed=True).inside()
+        return p.inside()
+
     # -- parameters -> continuum table
     def spec_at(self, values: Sequence[float]) -> Any:
         changes = {p.name: float(v) for p, v in zip(self.params, values, strict=True)}

@@ -208,6 +208,14 @@ class RunTables(Reader):
                 "well posed); use load = 'patch', or force_point = true for a refinement study",
             )
         patch = self.number(t.get("patch", 0.5), "continuum.patch", minimum=0.0)
+        offset = self.number(t.get("offset", 0.0), "continuum.offset")
+        lowest = -0.5 if domain == "cells" else 0.0
+        if offset < lowest or (domain == "cells" and offset == lowest):
+            self.fail(
+                "continuum.offset",
+                f"must be {'> -0.5' if domain == 'cells' else '>= 0'} on the {domain} domain "
+                f"(got {offset}): the boundary cannot move inside the outermost nodes",
+            )
         young = self.number(t.get("young", 1.0), "continuum.young", positive=True)
         poisson = self.number(t.get("poisson", 0.0), "continuum.poisson")
         if not -1.0 < poisson < 0.5:
@@ -243,6 +251,7 @@ class RunTables(Reader):
             domain=domain,
             load=load,
             patch=patch,
+            offset=offset,
             young=young,
             poisson=poisson,
             plane=plane,

@@ -59,6 +59,7 @@ _CONTINUUM_KEYS = (
     "domain",
     "load",
     "patch",
+    "offset",
     "young",
     "poisson",
     "plane",
@@ -162,7 +163,8 @@ class RunSpec:
 class ContinuumSpec:
     """The finite-element counterparts of a scene (the ``[continuum]`` table).
 
-    ``patch`` and ``length`` are in units of the lattice spacing ``a``;
+    ``patch``, ``offset`` and ``length`` are in units of the lattice spacing ``a``
+    (``offset`` moves the continuum's boundary outwards on every side);
     ``tolerance`` is the target FE discretisation error relative to ``U``
     (``None`` when a fixed refinement level ``refine`` is asked for instead).
     """
@@ -171,6 +173,7 @@ class ContinuumSpec:
     domain: str = "cells"
     load: str = "patch"
     patch: float = 0.5
+    offset: float = 0.0
     young: float = 1.0
     poisson: float = 0.0
     plane: str = "strain"

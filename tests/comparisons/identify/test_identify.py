@@ -51,21 +51,23 @@ def synthetic(sc, model, names, values, level):
 
 
 @pytest.mark.parametrize(
-    ("model", "names", "truth"),
+    ("model", "names", "truth", "level"),
     [
-        ("homogenized", ("patch",), (0.3,)),
-        ("cauchy", ("poisson",), (-0.2,)),
-        ("cauchy", ("poisson", "patch"), (0.2, 0.35)),
+        ("homogenized", ("patch",), (0.3,), 0),
+        ("cauchy", ("poisson",), (-0.2,), 0),
+        ("cauchy", ("poisson", "patch"), (0.2, 0.35), 0),
+        ("homogenized", ("offset",), (0.2,), 1),
     ],
 )
-def test_recovers_known_parameters_from_a_finer_mesh(model, names, truth):
+def test_recovers_known_parameters_from_a_finer_mesh(model, names, truth, level):
+    """The model's own field one level finer than the fit uses, recovered to 1e-3."""
     sc = scene()
-    target = synthetic(sc, model, names, truth, level=1)
-    ident = identify(sc, model, names, cache=False, target=target, level=0)
+    target = synthetic(sc, model, names, truth, level=level + 1)
+    ident = identify(sc, model, names, cache=False, target=target, level=level)
     for name, want in zip(names, truth, strict=True):
         assert abs(ident.parameters[name] - want) < 1e-3, (name, ident.parameters)
     assert ident.rms < 0.1 * ident.rms_default
-    assert ident.level == 0
+    assert ident.level == level
     for name in names:  # an interior optimum with a finite interval around it
         lo, hi = ident.interval[name]
         assert lo <= ident.parameters[name] <= hi and not ident.at_bound[name]
@@ -85,6 +87,9 @@ class Analytic:
         self.evaluations = 0
         self._r = residual
         self.spec = dc.make_dataclass("S", [("tolerance", float), ("plane", str)])(1e-3, "strain")
+
+    def bounds(self, p):
+        return p.inside()
 
     def defaults(self):
         return tuple(0.0 for _ in self.params)
