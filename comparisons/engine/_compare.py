@@ -743,16 +743,25 @@ def comparison_arrays(cmp: Comparison) -> dict[str, np.ndarray]:
 
 
 def comparison_files(cmp: Comparison) -> dict:
-    """``{"compare.npz": writer, "metrics.json": writer}`` for :func:`comparisons.io.write_outputs`.
+    """``{"compare.npz": writer, "metrics.json": writer, "fe_<model>.npz": writer, ...}`` for
+    :func:`comparisons.io.write_outputs`.
 
-    The JSON is serialised here, so a value JSON cannot hold fails before any file is written.
+    ``fe_<model>.npz`` holds one model's FE mesh, for ``centroid-fe export``: ``points``
+    (nv, 2) vertices, ``triangles`` (nt, 3) vertex indices and ``displacement`` (nv, 2) at
+    the vertices (finer mesh level). The JSON is serialised here, so a value JSON cannot hold
+    fails before any file is written.
     """
     from ..io import json_writer, npz_writer
 
-    return {
+    files = {
         "compare.npz": npz_writer(comparison_arrays(cmp)),
         "metrics.json": json_writer({**cmp.metrics, "provenance": cmp.provenance}),
     }
+    for name, fe in cmp.fe.items():
+        if fe.mesh_points is not None:
+            mesh = {"points": fe.mesh_points, "triangles": fe.mesh_triangles}
+            files[f"fe_{name}.npz"] = npz_writer({**mesh, "displacement": fe.mesh_u})
+    return files
 
 
 def write_comparison(cmp: Comparison, out_dir: str | Path, extra: dict | None = None) -> list[Path]:

@@ -341,6 +341,11 @@ def test_write_comparison_files(small_comparison, tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert set(m["models"]) == {"cauchy", "homogenized"}
     assert m["models"]["cauchy"]["rms"] == small_comparison.metrics["models"]["cauchy"]["rms"]
+    fe = small_comparison.fe["cauchy"]
+    with np.load(out / "fe_cauchy.npz") as z:  # the FE mesh and field, for `export`
+        np.testing.assert_array_equal(z["points"], fe.mesh_points)
+        np.testing.assert_array_equal(z["triangles"], fe.mesh_triangles)
+        np.testing.assert_array_equal(z["displacement"], fe.mesh_u)
 
 
 def test_write_comparison_is_all_or_nothing(small_comparison, tmp_path, monkeypatch):
@@ -364,7 +369,8 @@ def test_cli_compare_writes_outputs(tmp_path, cache, capsys):
     path = scene_file(tmp_path, VERTEX)
     out = tmp_path / "cmp"
     assert main(["compare", str(path), "--out", str(out), "--no-figures"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["compare.npz", "metrics.json"]
+    expected = ["compare.npz", "fe_cauchy.npz", "metrics.json"]
+    assert sorted(p.name for p in out.iterdir()) == expected
     text = capsys.readouterr().out
     assert "cauchy" in text and "rms/U" in text
     assert main(["compare", str(path), "--out", str(out), "--models", "nonsense"]) == 2
