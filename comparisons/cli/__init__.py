@@ -28,11 +28,13 @@ import warnings
 from collections.abc import Sequence
 
 from ..errors import UserError
+from ..provenance import version
 
 __all__ = ["VERBS", "build_parser", "main"]
 
 #: The verbs, in the order ``--help`` lists them.
 VERBS = ("run", "scenes", "compare", "check", "report", "crack", "critical", "bench", "stress")
+VERBS += ("export", "animate")  # ParaView files and animations of an output folder
 
 PROG = "centroid-fe"
 
@@ -52,6 +54,9 @@ def build_parser(modules: dict | None = None) -> argparse.ArgumentParser:
         ),
     )
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    parser.add_argument(
+        "--version", action="version", version=f"{PROG} {version()}", help="print the version"
+    )
     sub = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
     for mod in modules.values():
         mod.add_parser(sub)
