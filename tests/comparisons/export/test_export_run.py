@@ -23,7 +23,8 @@ from comparisons.export import (
 from discrete.fracture import bonds_of, intact_table
 
 # 5x4 strip: left frame held, right edge pulled until bonds break (at steps 7, 8 and 13 with
-# this code), one defect; the trajectory is recorded every 3 steps: frames 0, 3, ..., 30.
+# this code), one defect; the trajectory is recorded every 4 steps: frames 0, 4, ..., 28, 31
+# (frame 8 is a step at which bonds broke: they are already broken in it).
 STRIP = """
 name = "strip"
 description = "5x4 FNI strip pulled on the right until bonds break (test)."
@@ -47,7 +48,7 @@ defects = [[[1, 0], [2, 0]]]
 [run]
 steps = 31
 record = {record}
-every = 3
+every = 4
 """
 
 
@@ -80,7 +81,7 @@ def _check_steps(run_dir, points, cells, steps):
     np.testing.assert_array_equal(points[:, 2], 0.0)
     assert cells.shape == (bonds_of(lat).m, 2)
     np.testing.assert_array_equal(cells, bond_cells(lat))
-    expected_steps = list(range(0, 31, 3)) + [31]
+    expected_steps = list(range(0, 31, 4)) + [31]
     assert [s for s, _, _ in steps] == expected_steps
     np.testing.assert_array_equal(r["trajectory_steps"], expected_steps)
     # the bond each broken pair is, by its end points
@@ -98,6 +99,9 @@ def _check_steps(run_dir, points, cells, steps):
         for b, s in zip(broken_cell, r["broken_step"].tolist(), strict=True):
             assert intact[b] == (0 if step >= s else 1), (step, b, s)
         assert intact.sum() == len(cells) - np.count_nonzero(r["broken_step"] <= step)
+        if step == 8:  # the bonds that broke at this very step are already 0 in it
+            at_8 = np.asarray(broken_cell)[r["broken_step"] == 8]
+            assert at_8.size and np.all(intact[at_8] == 0)
         # DEE per element sums to the DEE the run recorded at that step
         assert pdata["dee"].shape == (lat.n_true,)
         assert np.all(pdata["dee"] >= 0)
@@ -110,7 +114,7 @@ def test_xdmf_export_reads_back_one_step_per_frame(run_dir, tmp_path, monkeypatc
     monkeypatch.chdir(elsewhere)  # the .h5 goes beside the .xdmf, not into the working folder
     out = tmp_path / "x" / "strip.xdmf"
     assert main(["export", str(run_dir), "--out", str(out)]) == 0
-    assert "12 steps" in capsys.readouterr().out
+    assert "9 steps" in capsys.readouterr().out
     assert sorted(p.name for p in out.parent.iterdir()) == ["strip.h5", "strip.xdmf"]
     assert list(elsewhere.iterdir()) == []
     with meshio.xdmf.TimeSeriesReader(out) as reader:
@@ -129,7 +133,7 @@ def test_vtu_export_reads_back_through_the_pvd(run_dir, tmp_path):
     pvd = ET.parse(out / "lattice.pvd").getroot()
     assert pvd.get("type") == "Collection"
     entries = pvd.find("Collection").findall("DataSet")
-    assert len(entries) == 12
+    assert len(entries) == 9
     assert sorted(p.name for p in out.iterdir()) == sorted(
         ["lattice.pvd", *(e.get("file") for e in entries)]
     )
@@ -153,7 +157,7 @@ def test_default_output_folder_and_progress(run_dir, tmp_path):
     assert sorted(p.name for p in (d / "export").iterdir()) == ["lattice.h5", "lattice.xdmf"]
     calls = []
     write_run_export(read_run(d), tmp_path / "p", "vtu", progress=lambda i, n: calls.append((i, n)))
-    assert calls == [(i, 12) for i in range(1, 13)]
+    assert calls == [(i, 9) for i in range(1, 10)]
 
 
 def test_a_run_without_trajectory_exports_its_final_state(tmp_path):
