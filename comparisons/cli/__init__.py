@@ -10,6 +10,9 @@ Each verb is a module ``comparisons.cli.<verb>`` exposing
 module must keep heavy imports (scikit-fem, matplotlib) inside ``run``: a
 discrete-only ``centroid-fe run`` must not load them (tested).
 
+``centroid-fe --version`` prints ``centroid-fe <version>`` (the installed
+distribution's version) and exits 0.
+
 :func:`main` is the only place that turns exceptions into exit codes: a
 :class:`comparisons.errors.UserError` (e.g. a ``SceneError``) becomes one line
 on stderr, ``centroid-fe: error: <file>: <key>: <problem>``, and its

@@ -207,9 +207,13 @@ class _Scene:
         inset = fig.add_axes((0.76, 0.58, 0.21, 0.3))
         self.energy = frames.energy
         if self.energy is not None:
-            inset.plot(np.arange(self.energy.size), self.energy, color=COLORS["discrete"], lw=1.0)
+            curve_t, curve = np.arange(self.energy.size), self.energy
         else:
-            inset.plot(frames.steps, self.dee, color=COLORS["discrete"], lw=1.0)
+            curve_t, curve = frames.steps, self.dee
+        inset.plot(curve_t, curve, color=COLORS["discrete"], lw=1.0)
+        positive = curve[curve > 0]
+        if positive.size >= 2 and positive.max() > 1e3 * positive.min():
+            inset.set_yscale("log")  # a relaxation spans decades; zeros are left out
         inset.set_title("DEE", fontsize=8)
         inset.set_xlabel("step", fontsize=7)
         inset.tick_params(labelsize=6)

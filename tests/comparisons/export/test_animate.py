@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -129,6 +131,13 @@ def test_an_interrupted_animation_leaves_nothing(tmp_path, monkeypatch):
 @pytest.mark.skipif(not ffmpeg_available(), reason="ffmpeg is not installed")
 def test_mp4_when_ffmpeg_is_there(tmp_path):
     run_dir = _run(tmp_path, STRIP.format(record='["trajectory"]'))
-    out = animate_run(read_run(run_dir), tmp_path / "strip.mp4", dpi=30)
+    out = animate_run(read_run(run_dir), tmp_path / "strip.mp4", dpi=33)  # odd size: padded
     data = out.read_bytes()
     assert data[4:8] == b"ftyp" and len(data) > 1000
+    if shutil.which("ffprobe"):
+        probe = subprocess.run(
+            ["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+             "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", str(out)],
+            capture_output=True, text=True, check=True,
+        )  # fmt: skip
+        assert probe.stdout.strip() == "8"
