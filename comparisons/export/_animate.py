@@ -20,7 +20,7 @@ from ..io import check_output_dir, write_atomic
 from ._fields import bond_break_steps, bond_cells, element_dee, intact_at
 from ._load import ExportError, RunFrames
 from ._sinks import FrameRenderer, ffmpeg_available, sink_for
-from ._write import _copy_writer, _scratch_parent
+from ._write import copy_writer, scratch_parent
 
 __all__ = ["ANIMATION_FORMATS", "ffmpeg_available", "frame_dee", "animate_run"]
 
@@ -30,7 +30,7 @@ ANIMATION_FORMATS = (".gif", ".mp4")
 _DEFECT = "#7F7F7F"
 _PSEUDO = "#E69F00"
 
-#: Length of a broken-bond stub, as a fraction of the bond's current length (at most).
+#: Length of a broken-bond stub, as a fraction of the bond's current length.
 _STUB = 0.3
 
 
@@ -139,7 +139,7 @@ def animate_run(
 
     with (
         figure_style(),
-        tempfile.TemporaryDirectory(prefix=".animate-", dir=_scratch_parent(out.parent)) as tmp,
+        tempfile.TemporaryDirectory(prefix=".animate-", dir=scratch_parent(out.parent)) as tmp,
     ):
         scratch = Path(tmp) / out.name
         sink = sink_for(out, scratch, fps)
@@ -155,7 +155,7 @@ def animate_run(
         except BaseException:
             sink.abort()
             raise
-        return write_atomic(out, _copy_writer(scratch))
+        return write_atomic(out, copy_writer(scratch))
 
 
 class _Scene:

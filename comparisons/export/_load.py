@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from discrete import Lattice, Model
-from discrete.fracture import bonds_of
 
 from ..errors import UserError
 from ..io import read_json_document
+from ._fields import bond_break_steps
 
 __all__ = [
     "ExportError",
@@ -177,15 +177,10 @@ def _check_broken(path: Path, lat: Lattice, broken: np.ndarray, steps: np.ndarra
         raise ExportError(f"{path}: broken bond {bad} is outside the lattice {list(lat.shape)}")
     if np.any(steps < 0):
         raise ExportError(f"{path}: broken_step has negative entries")
-    b = bonds_of(lat)
-    n = lat.n_true
-    ra = np.ravel_multi_index(tuple(broken[:, 0].T), lat.shape)
-    rb = np.ravel_multi_index(tuple(broken[:, 1].T), lat.shape)
-    key = np.minimum(ra, rb) * n + np.maximum(ra, rb)
-    known = np.minimum(b.rank_k, b.rank_q) * n + np.maximum(b.rank_k, b.rank_q)
-    if not np.all(np.isin(key, known)):
-        bad = broken[~np.isin(key, known)][0].tolist()
-        raise ExportError(f"{path}: broken pair {bad} is not a bond of the scene's lattice")
+    try:
+        bond_break_steps(lat, broken, steps)
+    except ValueError:
+        raise ExportError(f"{path}: a broken pair is not a bond of the scene's lattice") from None
 
 
 def read_run(folder: str | Path) -> RunFrames:

@@ -58,7 +58,7 @@ def run_steps(frames: RunFrames) -> Iterator[Step]:
         yield int(step), point_data, {"intact": intact}
 
 
-def _copy_writer(path: Path) -> Writer:
+def copy_writer(path: Path) -> Writer:
     def write(fh: BinaryIO) -> None:
         with open(path, "rb") as src:
             shutil.copyfileobj(src, fh, 1 << 20)
@@ -68,10 +68,10 @@ def _copy_writer(path: Path) -> Writer:
 
 def _publish(scratch: Path, out_dir: Path, names: list[str]) -> list[Path]:
     """Move the scratch files ``names`` into ``out_dir``, all or nothing."""
-    return write_outputs(out_dir, {n: _copy_writer(scratch / n) for n in names})
+    return write_outputs(out_dir, {n: copy_writer(scratch / n) for n in names})
 
 
-def _scratch_parent(out_dir: Path) -> Path:
+def scratch_parent(out_dir: Path) -> Path:
     """The nearest existing folder of ``out_dir``: scratch space on the same disk."""
     d = out_dir
     while not d.exists() and d.parent != d:
@@ -151,7 +151,7 @@ def write_run_export(
     points = reference_points(lat)
     cells = [("line", bond_cells(lat))]
     total = frames.n_frames
-    with tempfile.TemporaryDirectory(prefix=".export-", dir=_scratch_parent(folder)) as tmp:
+    with tempfile.TemporaryDirectory(prefix=".export-", dir=scratch_parent(folder)) as tmp:
         scratch = Path(tmp)
         names: list[str] = []
         if fmt == "xdmf":
@@ -207,7 +207,7 @@ def write_compare_export(data: CompareData, out: str | Path, fmt: str = "xdmf") 
     import meshio
 
     folder, _ = _targets(Path(out), fmt, "compare", single_file_ok=False)
-    with tempfile.TemporaryDirectory(prefix=".export-", dir=_scratch_parent(folder)) as tmp:
+    with tempfile.TemporaryDirectory(prefix=".export-", dir=scratch_parent(folder)) as tmp:
         scratch = Path(tmp)
         names: list[str] = []
         entries = []

@@ -243,6 +243,25 @@ def test_missing_arrays_are_refused(run_dir, tmp_path, capsys, drop, message):
     assert sorted(p.name for p in d.iterdir()) == before
 
 
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"positions": np.zeros((4, 5, 2))}, "positions has shape [4, 5, 2]"),
+        ({"broken": np.array([[[0, 0], [3, 3]]]), "broken_step": np.array([1])}, "not a bond"),
+        ({"trajectory_steps": np.arange(9)[::-1]}, "trajectory_steps must increase"),
+    ],
+)
+def test_inconsistent_arrays_are_refused(run_dir, tmp_path, capsys, change, message):
+    import shutil
+
+    d = tmp_path / "bad"
+    shutil.copytree(run_dir, d)
+    np.savez(d / "result.npz", **{**_result(d), **change})
+    assert main(["export", str(d), "--format", "vtu"]) == 2
+    _one_error_line(capsys, str(d / "result.npz"), message)
+    assert not (d / "export").exists()
+
+
 def test_unreadable_archive_and_summary_are_refused(run_dir, tmp_path, capsys):
     import shutil
 
