@@ -10,6 +10,9 @@ Each verb is a module ``comparisons.cli.<verb>`` exposing
 module must keep heavy imports (scikit-fem, matplotlib) inside ``run``: a
 discrete-only ``centroid-fe run`` must not load them (tested).
 
+``centroid-fe --version`` prints ``centroid-fe <version>`` (the installed
+distribution's version) and exits 0.
+
 :func:`main` is the only place that turns exceptions into exit codes: a
 :class:`comparisons.errors.UserError` (e.g. a ``SceneError``) becomes one line
 on stderr, ``centroid-fe: error: <file>: <key>: <problem>``, and its
@@ -34,6 +37,7 @@ import warnings
 from collections.abc import Iterator, Sequence
 
 from ..errors import UserError
+from ..provenance import version
 
 __all__ = ["VERBS", "Terminated", "build_parser", "main"]
 
@@ -50,6 +54,8 @@ VERBS = (
     "bench",
     "stress",
     "stencil",
+    "export",
+    "animate",
 )
 
 PROG = "centroid-fe"
@@ -74,6 +80,9 @@ def build_parser(modules: dict | None = None) -> argparse.ArgumentParser:
         ),
     )
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    parser.add_argument(
+        "--version", action="version", version=f"{PROG} {version()}", help="print the version"
+    )
     sub = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
     for mod in modules.values():
         mod.add_parser(sub)
