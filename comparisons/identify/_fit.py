@@ -38,7 +38,7 @@ from ._objective import Objective
 __all__ = ["GRID", "GRID_LEVEL", "Identification", "fit", "poisson_2d", "describe"]
 
 #: grid points per fitted parameter (tensor grid)
-GRID = {1: 9, 2: 5}
+GRID = {1: 9, 2: 4}
 #: mesh level of the grid search (coarse: only the basin matters there)
 GRID_LEVEL = 0
 #: the profile interval's threshold, relative to the best rms
@@ -124,7 +124,7 @@ def _local(obj: Objective, x0, bounds, level: int, free: list[int], fixed: dict[
         method="trf",
         diff_step=1e-3,
         x_scale=np.maximum(hi - lo, 1e-3) / 10.0,
-        xtol=1e-6,
+        xtol=1e-4,
         ftol=1e-8,
         gtol=1e-10,
         max_nfev=40,

@@ -57,6 +57,13 @@ from ._stress_sizes import (
     SIZES,
     StressError,
 )
+from ._variants import (
+    PULL,
+    VARIANTS,
+    Variant,
+    convexity_variants,
+    local_at_vertex,
+)
 
 __all__ = [
     "BENCH_FILE",
@@ -94,4 +101,9 @@ __all__ = [
     "solve_report",
     "SIZES",
     "StressError",
+    "VARIANTS",
+    "PULL",
+    "Variant",
+    "convexity_variants",
+    "local_at_vertex",
 ]
