@@ -83,6 +83,17 @@ class Solution:
     length_scale: float = 1.0
     displacement_scale: float = 1.0
 
+    def __repr__(self) -> str:
+        """One line: model, mesh level, DOFs, energy, error estimate (no arrays)."""
+        parts = [f"model={self.model!r}", f"level={self.level}", f"ndofs={self.ndofs}"]
+        parts.append(f"energy={self.energy:.6g}")
+        if self.error_estimate is not None:
+            parts.append(f"error_estimate={self.error_estimate:.3g}")
+        solver = self.info.get("solver") if isinstance(self.info, dict) else None
+        if solver:
+            parts.append(f"solver={solver!r}")
+        return f"Solution({', '.join(parts)})"
+
     def _to_computed(self, points: np.ndarray) -> np.ndarray:
         pts = np.asarray(points, dtype=float)
         if pts.ndim != 2 or pts.shape[1] != 2:

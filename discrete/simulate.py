@@ -113,6 +113,21 @@ class Result:
     timings: dict = field(default_factory=dict)
     state: np.ndarray | None = None
 
+    def __repr__(self) -> str:
+        """One line: lattice shape, final time, last recorded DEE, broken bonds (no arrays)."""
+        shape = "x".join(str(n) for n in np.shape(self.positions)[:-1])
+        parts = [f"shape={shape}", f"t={self.t}"]
+        if self.energy is not None and len(self.energy):
+            parts.append(f"dee={float(self.energy[-1]):.6g}")
+        parts.append(f"broken={len(self.broken)}")
+        if self.split:
+            parts.append("split")
+        if self.equilibrium_reached is not None:
+            parts.append(f"equilibrium_reached={self.equilibrium_reached}")
+        if self.trajectory_steps is not None:
+            parts.append(f"frames={len(self.trajectory_steps)}")
+        return f"Result({', '.join(parts)})"
+
 
 def _check_args(steps, until_equilibrium, tol, max_steps, record, every) -> tuple[int, bool]:
     unknown = [r for r in record if r not in RECORDS]

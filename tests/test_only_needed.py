@@ -100,7 +100,7 @@ def test_direct_scene_never_steps(monkeypatch):
     monkeypatch.setattr(discrete, "simulate", no_stepping)
     scene = load_scene("fig8-fni")  # method = "direct"
     out = run_scene(scene)
-    assert out.method == "direct" and out.t == -1
+    assert out.method == "direct" and out.t == 100  # the corners are held from t = 100
     state = run_discrete(scene)  # comparisons solve the equilibrium directly too
     assert state.method == "direct" and state.residual < 1e-12
 

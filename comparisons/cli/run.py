@@ -71,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:  # disk full, permissions: nothing was left behind
         raise RunFailed(f"{out}: --out: cannot write the results ({e.strerror or e})") from e
     if not args.quiet:
-        t = "equilibrium (direct)" if outcome.t < 0 else f"t = {outcome.t}"
+        t = f"t = {outcome.t}"
+        if outcome.method == "direct":
+            t = f"equilibrium (direct, leaders held from t = {outcome.t})"
         eq = ""
         if outcome.equilibrium_reached is False:
             eq = ", equilibrium NOT reached"

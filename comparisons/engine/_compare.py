@@ -226,6 +226,16 @@ class Comparison:
     timings: dict = field(default_factory=dict)
     provenance: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        """One line: scene, U, and each model's rms / U (no arrays)."""
+        m = self.metrics
+        rms = ", ".join(f"{k}={v['rms']:.4g}" for k, v in m.get("models", {}).items())
+        return (
+            f"Comparison(scene={self.scene!r}, nodes={len(self.points)}, "
+            f"U={m.get('U', float('nan')):.4g}, discrete={self.discrete.method!r}, "
+            f"rms/U: {rms or 'no models'})"
+        )
+
     def flat_metrics(self) -> dict[str, float]:
         """Every metric as ``{"discrete.convexity_defect": v, "cauchy.rms": v, ...}``."""
         m = self.metrics

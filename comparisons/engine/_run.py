@@ -1,4 +1,4 @@
-"""Run a parsed scene and write its results (SPEC 3: ``result.npz``, ``summary.json``).
+"""Run a parsed scene and write its results (``result.npz``, ``summary.json``).
 
 The functional core is :func:`run_scene` (a :class:`~comparisons.scenes.Scene`
 in, a :class:`RunOutcome` out); :func:`result_arrays` and :func:`summary`
@@ -8,7 +8,8 @@ loads scikit-fem or matplotlib.
 
 ``result.npz`` arrays
     ``positions`` (*shape, d) float64 final true positions; ``t`` () int64
-    final time (-1 for ``method = "direct"``: the t -> infinity limit);
+    final time (for ``method = "direct"``: :func:`held_time`, the first step at
+    which every leader is held, from which stepping converges to this state);
     ``broken`` (m, 2, d) int64 index pairs of every broken bond (defects
     included); ``broken_step`` (m,) int64 (0 for defects); ``broken_energy``
     (m,) float64 the bond's DEE term when it broke; ``energy`` (t+1,) float64
@@ -21,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +40,7 @@ from ..scenes import RunSpec, Scene
 
 __all__ = [
     "RunOutcome",
+    "held_time",
     "run_scene",
     "with_steps",
     "result_arrays",
@@ -73,6 +76,59 @@ class RunOutcome:
     final_dee: float
     timings: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        """One line: scene, method, lattice shape, final time, DEE, broken bonds (no arrays)."""
+        shape = "x".join(str(n) for n in self.scene.model.lattice.shape)
+        parts = [
+            f"scene={self.scene.name!r}",
+            f"method={self.method!r}",
+            f"shape={shape}",
+            f"t={self.t}",
+            f"dee={self.final_dee:.6g}",
+            f"broken={len(self.broken)}",
+        ]
+        if self.split:
+            parts.append("split")
+        if self.equilibrium_reached is False:
+            parts.append("equilibrium NOT reached")
+        return f"RunOutcome({', '.join(parts)})"
+
+    def leader_positions(self) -> np.ndarray:
+        """Final positions ``(k, d)`` of the true leaders (fictitious ones are not stored)."""
+        lat = self.scene.model.lattice
+        idx = [k for g in self.scene.model.leaders for k in g.indices if lat.is_true(k)]
+        if not idx:
+            return np.zeros((0, lat.dim))
+        return np.asarray([self.positions[tuple(k)] for k in idx], dtype=float)
+
+    def figure(self):
+        """The deformed lattice at the final time: broken bonds in red, leaders on top.
+
+        A :class:`matplotlib.figure.Figure` (1D chains drawn along a line);
+        matplotlib is imported here only.
+        """
+        from ..figures import snapshots_figure
+
+        lat = self.scene.model.lattice  # scenes are 1D or 2D
+        lead = self.leader_positions()
+        if lat.dim == 1:
+            lead = np.column_stack([lead, np.zeros(len(lead))])
+        return snapshots_figure(
+            self.positions[None],
+            [max(self.t, 0)],
+            broken=self.broken if lat.dim == 2 else None,
+            broken_step=self.broken_step,
+            leaders=[lead],
+            suptitle=f"{self.scene.name} ({self.method})",
+        )
+
+    def _repr_png_(self) -> bytes:
+        """Jupyter's rich display: :meth:`figure` as a PNG."""
+        from ..figures import figure_style, png_bytes
+
+        with figure_style():
+            return png_bytes(self.figure())
+
 
 def with_steps(scene: Scene, steps: int) -> Scene:
     """The same scene run for exactly ``steps`` time steps (``--steps`` of the CLI)."""
@@ -94,7 +150,9 @@ def run_scene(scene: Scene, *, progress: ProgressCallback | None = None) -> RunO
     """Run ``scene`` as its ``[run]`` table says.
 
     ``method = "step"`` calls :func:`discrete.simulate`; ``method = "direct"``
-    calls :func:`discrete.equilibrium` (SPEC 2.6) and steps nothing.
+    calls :func:`discrete.equilibrium` (the fixed point of the time step with
+    every leader held where its motion ends) and steps nothing; its ``t`` is
+    :func:`held_time`.
 
     Raises
     ------
@@ -113,7 +171,7 @@ def run_scene(scene: Scene, *, progress: ProgressCallback | None = None) -> RunO
                 scene=scene,
                 method="direct",
                 positions=positions,
-                t=-1,
+                t=held_time(model),
                 energy=None,
                 broken=np.zeros((0, 2, d), dtype=np.int64),
                 broken_step=np.zeros(0, dtype=np.int64),
@@ -152,6 +210,18 @@ def run_scene(scene: Scene, *, progress: ProgressCallback | None = None) -> RunO
     )
 
 
+def held_time(model: discrete.Model) -> int:
+    """The first time step at which every leader is held: the end of its last motion.
+
+    A direct solve computes the equilibrium with the leaders where their motions
+    end, so this is the time from which stepping the scene converges to it (the
+    comparison time of ``compare``, rounded up to a whole step); 0 when no
+    leader moves.
+    """
+    ends = [float(g.motion.end_time) for g in model.leaders]
+    return int(math.ceil(max(ends, default=0.0)))
+
+
 def _discrete_errors() -> tuple[type[BaseException], ...]:
     """The error classes of :mod:`discrete` a run can raise on valid input."""
     return (
@@ -163,7 +233,7 @@ def _discrete_errors() -> tuple[type[BaseException], ...]:
 
 
 def result_arrays(outcome: RunOutcome) -> dict[str, np.ndarray]:
-    """The arrays of ``result.npz`` (SPEC 3), keyed by name."""
+    """The arrays of ``result.npz`` (see the module docstring), keyed by name."""
     rec = outcome.scene.run.record
     arrays: dict[str, np.ndarray] = {
         "positions": np.ascontiguousarray(outcome.positions, dtype=np.float64),
@@ -203,7 +273,7 @@ def summary(
         },
         "run": {**json_ready(dataclasses.asdict(sc.run)), "steps_override": steps_override},
         "method": outcome.method,
-        "t": None if outcome.t < 0 else outcome.t,
+        "t": outcome.t,
         "final_dee": json_ready(outcome.final_dee),
         "broken_count": int(len(outcome.broken)),
         "broken_in_run": int(len(outcome.broken)) - n_defects,

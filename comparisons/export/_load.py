@@ -220,7 +220,7 @@ def read_run(folder: str | Path) -> RunFrames:
             raise ExportError(f"{rpath}: trajectory_steps must increase from >= 0")
     else:
         frames = pos[None]
-        steps = np.array([max(t, 0)], dtype=np.int64)  # a direct solve (t = -1) has no time
+        steps = np.array([max(t, 0)], dtype=np.int64)  # a direct solve: the time leaders are held
     if not np.all(np.isfinite(frames)):
         raise ExportError(f"{rpath}: positions are not all finite")
     energy = arrays.get("energy")

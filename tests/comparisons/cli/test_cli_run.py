@@ -1,4 +1,4 @@
-"""``centroid-fe run`` / ``scenes`` / ``--help``: SPEC 3 outputs, atomicity, imports, progress."""
+"""``centroid-fe run`` / ``scenes`` / ``--help``: outputs, atomicity, imports, progress."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ import pytest
 import comparisons.io as cio
 import discrete
 from comparisons.cli import VERBS, main
+from comparisons.engine import comparison_time
 from comparisons.progress import progress, progress_wanted
 from comparisons.scenes import load_scene, shipped_scenes
 
@@ -130,9 +131,31 @@ def test_direct_method_is_the_equilibrium(tmp_path):
     sc = load_scene("fig8-fni")
     with np.load(out / "result.npz") as z:
         np.testing.assert_allclose(z["positions"], discrete.equilibrium(sc.model), atol=1e-13)
-        assert int(z["t"]) == -1 and z["broken"].shape == (0, 2, 2)
+        assert int(z["t"]) == 100 and z["broken"].shape == (0, 2, 2)
     s = json.loads((out / "summary.json").read_text())
-    assert s["method"] == "direct" and s["t"] is None and s["equilibrium_reached"] is True
+    assert s["method"] == "direct" and s["t"] == 100 and s["equilibrium_reached"] is True
+    # the time written is the comparison time of `compare`: when every leader is held
+    assert comparison_time(sc.model) == 100.0
+
+
+def test_direct_time_is_the_first_step_every_leader_is_held(tmp_path):
+    p = tmp_path / "held.toml"
+    p.write_text(
+        'name = "held"\n[lattice]\nshape = [5, 5]\n'
+        "[[leaders]]\nat = [[0, 0]]\nmotion = { velocity = [-0.01, 0.0], until = 12 }\n"
+        "[[leaders]]\nat = [[4, 4]]\nmotion = { path = [[0, 0, 0], [37.5, 0.2, 0.1]] }\n"
+        '[run]\nuntil = "equilibrium"\nmethod = "direct"\n'
+    )
+    out = tmp_path / "o"
+    assert main(["run", str(p), "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["method"] == "direct" and s["t"] == 38  # the path ends at 37.5: held from step 38
+    with np.load(out / "result.npz") as z:
+        assert int(z["t"]) == 38
+    model = load_scene(p).model
+    x37, x38, x39 = (discrete.simulate(model, steps=n).positions[4, 4] for n in (37, 38, 39))
+    assert not np.array_equal(x37, x38)  # still moving at 37
+    np.testing.assert_array_equal(x38, x39)  # held from 38 on
 
 
 def test_until_equilibrium_stepping(tmp_path):
