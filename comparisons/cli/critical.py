@@ -1,13 +1,13 @@
 """``centroid-fe critical SCENE``: the critical threshold and the almost-steady plateau.
 
-Bisection on ``s_f`` (:func:`discrete.crack.critical_threshold`) between a
+Bisection on ``s_f`` (:func:`discrete.crack_study.critical_threshold`) between a
 stable and a splitting outcome, each evaluation one run of ``--steps`` steps,
 to ``--tol`` (default 1e-4). With ``--study`` the bracket is refined further
 (to ``--fine-tol``, default 1e-12, so the distances of the study are well
 resolved), then ``s_f = s_c - delta`` is run for every ``--deltas`` value and
 the plateau duration (time from the leaders' stop to the abrupt opening,
 :func:`discrete.crack.plateau`) is fitted by a power law and a logarithmic law
-(:func:`discrete.crack.fit_growth`). Writes ``DIR/critical.json`` (and
+(:func:`discrete.crack_study.fit_growth`). Writes ``DIR/critical.json`` (and
 ``DIR/plateau.pdf`` with ``--figures``) atomically.
 """
 
@@ -116,7 +116,8 @@ def critical_document(search: Any, study: Any | None = None, fine: Any | None = 
 
 
 def run(args: argparse.Namespace) -> int:
-    from discrete.crack import CrackError, critical_threshold, plateau_study
+    from discrete.crack import CrackError
+    from discrete.crack_study import critical_threshold, plateau_study
 
     from ..errors import UserError
     from ..io import bytes_writer, check_output_dir, json_writer, write_outputs

@@ -2,7 +2,7 @@
 
 Every function takes arrays (a lattice shape, positions, the broken-bond lists of
 a run, a :class:`discrete.crack.CrackHistory` or
-:class:`discrete.crack.PlateauStudy`) and returns a pyplot-free
+:class:`discrete.crack_study.PlateauStudy`) and returns a pyplot-free
 :class:`matplotlib.figure.Figure`, drawn with the pieces and the style of
 :mod:`comparisons.figures._plots` / :mod:`comparisons.figures._style`:
 

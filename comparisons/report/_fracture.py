@@ -159,7 +159,7 @@ def fig14_15(ctx: ReportContext) -> Section:
         )
     stable = outcome["fig14-crack-stable"].split_step is None
     split = outcome["fig15-crack-split"].split_step is not None
-    from discrete.crack import critical_threshold
+    from discrete.crack_study import critical_threshold
 
     ctx.status("fig14-crack-stable: critical threshold by bisection")
     crit = critical_threshold(

@@ -15,12 +15,12 @@ from discrete.crack import (
     component_history,
     crack_history,
     crack_length,
-    fit_growth,
     notch,
     origin_side,
     plateau,
     split_step,
 )
+from discrete.crack_study import fit_growth
 from discrete.lattice import Lattice
 
 

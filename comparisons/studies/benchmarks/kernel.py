@@ -1,4 +1,4 @@
-"""Kernel throughput against the plain C sweep (``/work/shared/bench/sweep.c``).
+"""Kernel throughput against the project's plain C sweep (``comparisons/studies/csweep/sweep.c``).
 
 Both run the C scene (L x L, range r, leader (L-1, L-1) moving by (0.01, 0.01)
 per step, no fracture) in one process, interleaved repeat by repeat; the kernel
@@ -7,37 +7,76 @@ breaks). Reported: element updates per second (``steps * L^2 / seconds`` as the
 C program counts them; ours is the kernel time of :func:`discrete.simulate`, the
 C figure its own loop timer), the ratio to C of the medians of ``repeats`` runs
 (and of the minima, steadier on a loaded machine), fracture/plain, and the
-checksum agreement.
+checksum agreement. A roofline estimate puts ours against the machine: the
+additions per element update of the kernel's algorithm (line sums, box sums
+and the self term: ``2r + 2r + 1`` per coordinate for the plain ball of radius
+r <= 2, ``2r + 2 + 1`` with a sliding box for r >= 3, against ``(2r+1)^2`` per
+coordinate for the naive C loop) times the
+elements, divided by the add throughput measured here with a small numba loop
+(independent scalar additions).
 
 Usage::
 
-    python benchmarks/kernel.py [--repeats 3] [--quick]
+    python benchmarks/kernel.py [--repeats 5] [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shutil
 import statistics
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
+from numba import njit
+
+from comparisons.studies.benchmarks import save_json
 from discrete import Fracture, Lattice, LeaderGroup, Model, Velocity, simulate
 
+#: the project's naive C sweep (override with $CENTROID_SWEEP_C)
+SWEEP_C = Path(
+    os.environ.get(
+        "CENTROID_SWEEP_C",
+        Path(__file__).resolve().parents[1] / "csweep" / "sweep.c",
+    )
+)
 
-def _find_sweep_c() -> Path:
-    """The C sweep: $CENTROID_SWEEP_C, else shared/ beside the checkout, else /work/shared."""
-    if "CENTROID_SWEEP_C" in os.environ:
-        return Path(os.environ["CENTROID_SWEEP_C"])
-    beside = Path(__file__).resolve().parents[2] / "shared" / "bench" / "sweep.c"
-    return beside if beside.exists() else Path("/work/shared/bench/sweep.c")
+
+@njit(cache=True)
+def _adds(n):
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0
+    for _ in range(n):
+        a0 += 1e-9
+        a1 += 1e-9
+        a2 += 1e-9
+        a3 += 1e-9
+        a4 += 1e-9
+        a5 += 1e-9
+        a6 += 1e-9
+        a7 += 1e-9
+    return a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7
 
 
-SWEEP_C = _find_sweep_c()
+def add_throughput(n: int = 50_000_000) -> float:
+    """Independent float64 scalar additions per second on one core (best of 3)."""
+    _adds(10)
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        _adds(n)
+        best = min(best, time.perf_counter() - t0)
+    return 8 * n / best
+
+
+def adds_per_update(r: int, d: int = 2) -> tuple[int, int]:
+    """Additions per element update (both coordinates): (ours, naive C)."""
+    ours = d * (2 * r + (2 * r if r <= 2 else 2) + 1)
+    naive = d * (2 * r + 1) ** d
+    return ours, naive
 
 
 def _ratio(num: float, den: float) -> float:
@@ -56,13 +95,13 @@ CASES = [
 
 
 def build_sweep(src: Path = SWEEP_C, outdir: Path | None = None) -> Path | None:
-    """Compile ``sweep.c`` with ``cc -O3 -march=native``; ``None`` without a compiler or source."""
+    """Compile ``sweep.c`` with the system ``cc -O2``; ``None`` without a compiler or source."""
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None or not src.exists():
         return None
     outdir = Path(outdir or tempfile.mkdtemp(prefix="centroid-sweep-"))
     exe = outdir / "sweep"
-    subprocess.run([cc, "-O3", "-march=native", "-o", str(exe), str(src)], check=True)
+    subprocess.run([cc, "-O2", "-o", str(exe), str(src)], check=True)
     return exe
 
 
@@ -86,7 +125,7 @@ def run_kernel(L: int, r: int, steps: int, *, fracture: bool = False):
     return res.timings["kernel"], float(res.positions.sum())
 
 
-def run_kernel_bench(cases=None, repeats: int = 3, sweep: Path | None = None) -> dict:
+def run_kernel_bench(cases=None, repeats: int = 5, sweep: Path | None = None) -> dict:
     """Measure kernel vs C on every case; return a JSON-able dict.
 
     Parameters
@@ -99,6 +138,7 @@ def run_kernel_bench(cases=None, repeats: int = 3, sweep: Path | None = None) ->
     """
     cases = CASES if cases is None else cases
     exe = sweep or build_sweep()
+    adds_s = add_throughput()
     run_kernel(12, 1, 10)  # load / compile outside the measurement
     run_kernel(12, 1, 10, fracture=True)
     rows = []
@@ -122,6 +162,11 @@ def run_kernel_bench(cases=None, repeats: int = 3, sweep: Path | None = None) ->
             row[f"{name}_seconds_min"] = min(ts)
             row[f"{name}_updates_per_s"] = _ratio(n_upd, row[f"{name}_seconds"])
         row["fracture_over_plain"] = _ratio(row["fracture_seconds"], row["plain_seconds"])
+        ours_adds, c_adds = adds_per_update(r)
+        row["adds_per_update"] = ours_adds
+        row["c_adds_per_update"] = c_adds
+        row["roofline_updates_per_s"] = adds_s / ours_adds
+        row["roofline_fraction"] = row["plain_updates_per_s"] / row["roofline_updates_per_s"]
         if exe is not None:
             for name in ("plain", "fracture"):
                 row[f"{name}_ratio"] = _ratio(row["c_seconds"], row[f"{name}_seconds"])
@@ -130,13 +175,19 @@ def run_kernel_bench(cases=None, repeats: int = 3, sweep: Path | None = None) ->
                 row["c_checksum"]
             )
         rows.append(row)
-    return {"cases": rows, "repeats": repeats, "c_available": exe is not None}
+    return {
+        "cases": rows,
+        "repeats": repeats,
+        "c_available": exe is not None,
+        "add_throughput_per_s": adds_s,
+    }
 
 
 def _table(out: dict) -> str:
     nan = float("nan")
     head = f"{'L':>4} {'r':>2} {'steps':>7} {'C upd/s':>10} {'ours':>10} {'ratio':>6} "
     head += f"{'min-ratio':>9} {'frac upd/s':>10} {'ratio':>6} {'frac/plain':>10} {'chk diff':>9}"
+    head += f" {'adds':>4} {'roofline':>10} {'of roof':>7}"
     lines = [head]
     for row in out["cases"]:
         lines.append(
@@ -145,13 +196,16 @@ def _table(out: dict) -> str:
             f"{row.get('plain_ratio', nan):>6.2f} {row.get('plain_ratio_min', nan):>9.2f} "
             f"{row['fracture_updates_per_s']:>10.3e} {row.get('fracture_ratio', nan):>6.2f} "
             f"{row['fracture_over_plain']:>10.2f} {row.get('checksum_rel_diff', nan):>9.1e}"
+            f" {row['adds_per_update']:>4} {row['roofline_updates_per_s']:>10.3e}"
+            f" {row['roofline_fraction']:>7.2f}"
         )
+    lines.append(f"add throughput: {out['add_throughput_per_s']:.3e} /s (one core, scalar)")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="only L = 12 and 50")
     ap.add_argument("--json", type=Path, help="also write the results here")
     args = ap.parse_args(argv)
@@ -159,9 +213,6 @@ def main(argv=None) -> int:
     out = run_kernel_bench(cases, repeats=args.repeats)
     print(_table(out))
     if args.json:
-        args.json.write_text(json.dumps(out, indent=2))
+        save_json(args.json, out)
     return 0
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())

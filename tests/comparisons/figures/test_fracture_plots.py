@@ -7,7 +7,7 @@ import pytest
 
 from comparisons.cli.crack import snapshot_times
 from comparisons.figures import _fracture as F
-from discrete.crack import PlateauStudy, fit_growth
+from discrete.crack_study import PlateauStudy, fit_growth
 from discrete.lattice import Lattice
 
 
