@@ -82,29 +82,23 @@ def figure_files(cmp) -> dict:
     """Figures of a comparison as ``{file name: writer}``, rendered now (one place to wire them).
 
     ``overlay.pdf``: the deformed lattice over each FE deformed mesh coloured by
-    ``|u|`` (paper Fig 8), from ``comparisons.figures._plots.overlay_figure``. Empty when the
-    plotting module or that function is absent.
+    ``|u|`` (paper Fig 8), from :func:`comparisons.figures.overlay_figure`.
     """
-    try:
-        from ..figures import _plots as plots
-    except ImportError:  # pragma: no cover - plotting helper absent
-        return {}
-    overlay = getattr(plots, "overlay_figure", None)
-    if overlay is None:
-        return {}
     import io
 
+    from ..figures import FEField, figure_style, overlay_figure
     from ..io import bytes_writer
 
     fields = {}
     for name, fe in cmp.fe.items():
-        if fe.mesh_points is not None and hasattr(plots, "FEField"):
-            fields[name] = plots.FEField(fe.mesh_points, fe.mesh_triangles, fe.mesh_u, label=name)
+        if fe.mesh_points is not None:
+            fields[name] = FEField(fe.mesh_points, fe.mesh_triangles, fe.mesh_u, label=name)
         else:
             fields[name] = cmp.u_models[name]
-    fig = overlay(cmp.points, cmp.u_discrete, fields, title=cmp.scene)
     buf = io.BytesIO()
-    fig.savefig(buf, format="pdf")
+    with figure_style():  # drawn and saved in the report's style
+        fig = overlay_figure(cmp.points, cmp.u_discrete, fields, title=cmp.scene)
+        fig.savefig(buf, format="pdf")
     return {"overlay.pdf": bytes_writer(buf.getvalue())}
 
 

@@ -53,10 +53,12 @@ from ._mapping import (
     leader_displacement,
 )
 from ._metrics import (
+    ConvexityDefect,
     MetricError,
     StretchedExponentialFit,
     boundary_loop,
     convexity_defect,
+    convexity_witness,
     directed_hausdorff,
     fit_stretched_exponential,
     hausdorff,
@@ -128,6 +130,8 @@ __all__ = [
     "hausdorff",
     "directed_hausdorff",
     "convexity_defect",
+    "ConvexityDefect",
+    "convexity_witness",
     "polygon_area",
     "StretchedExponentialFit",
     "fit_stretched_exponential",

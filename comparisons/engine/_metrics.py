@@ -11,7 +11,8 @@ constructed case:
 * :func:`hausdorff` -- exact Hausdorff distance between two polylines (segment
   to segment, not only vertex to vertex);
 * :func:`convexity_defect` -- largest distance of a boundary point from the
-  boundary of the polygon's convex hull, globally or within a radius of a point;
+  boundary of the polygon's convex hull, globally or within a radius of a point
+  (:func:`convexity_witness`: the same with the point attaining it, for figures);
 * :func:`polygon_area` -- shoelace area;
 * :func:`fit_stretched_exponential` -- ``E(t)/E(0) = exp(a t^b)`` fitted in log
   space (paper, Fig. 11: ``a ~ -0.59``, ``b ~ 0.52``).
@@ -31,6 +32,8 @@ __all__ = [
     "hausdorff",
     "directed_hausdorff",
     "convexity_defect",
+    "ConvexityDefect",
+    "convexity_witness",
     "polygon_area",
     "StretchedExponentialFit",
     "fit_stretched_exponential",
@@ -337,6 +340,83 @@ def _hull(points: np.ndarray) -> np.ndarray:
     return points[h.vertices]  # counter-clockwise in 2D
 
 
+@dataclass(frozen=True)
+class ConvexityDefect:
+    """Where the convexity defect of a polygon is attained, for drawing it.
+
+    Attributes
+    ----------
+    defect : float
+        The defect in units of ``unit`` (what :func:`convexity_defect` returns).
+    point : (2,) float64 or None
+        The boundary point farthest from the hull boundary (length units);
+        ``None`` when no boundary point counts (none within the radius).
+    foot : (2,) float64 or None
+        Its nearest point on the hull boundary: ``|point - foot| = defect * unit``.
+    hull : (h, 2) float64
+        Vertices of the polygon's convex hull, counter-clockwise.
+    """
+
+    defect: float
+    point: np.ndarray | None
+    foot: np.ndarray | None
+    hull: np.ndarray
+
+
+def convexity_witness(
+    polygon: np.ndarray,
+    *,
+    centre: np.ndarray | None = None,
+    radius: float | None = None,
+    unit: float = 1.0,
+) -> ConvexityDefect:
+    """The convexity defect of :func:`convexity_defect` with the point attaining it.
+
+    Same arguments; the defect is the very number :func:`convexity_defect`
+    returns, so a figure that draws ``point - foot`` draws the number it prints.
+    """
+    p = _as_polyline(polygon, True, "polygon")
+    if (centre is None) != (radius is None):
+        raise MetricError("convexity_defect: give both centre and radius, or neither")
+    hull = _hull(p[:-1])
+    h0, h1 = hull, np.roll(hull, -1, axis=0)
+    e = h1 - h0
+    n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1)[:, None]  # inward
+    off = np.einsum("ij,ij->i", n, h0)  # inward distance of x to edge line = n.x - off
+
+    best, point, foot = 0.0, None, None
+    for x0, x1 in zip(p[:-1], p[1:], strict=True):
+        lo, hi = 0.0, 1.0
+        d = x1 - x0
+        if centre is not None:
+            c = np.asarray(centre, dtype=float)
+            interval = _disk_interval(x0, d, c, float(radius))
+            if interval is None:
+                continue
+            lo, hi = interval
+        # g_k(t) = n_k.(x0 + t d) - off_k = alpha_k + beta_k t
+        alpha = n @ x0 - off
+        beta = n @ d
+        cand = [lo, hi]
+        da = alpha[:, None] - alpha[None, :]
+        db = beta[None, :] - beta[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = da / db
+        t = t[np.isfinite(t) & (t > lo) & (t < hi)]
+        cand.extend(t.tolist())
+        tt = np.asarray(cand)
+        gk = alpha[None, :] + tt[:, None] * beta[None, :]
+        g = np.min(gk, axis=1)
+        i = int(np.argmax(g))
+        if point is None or float(g[i]) > best:
+            # inside a convex polygon the nearest boundary point is the foot on the nearest line
+            k = int(np.argmin(gk[i]))
+            point = x0 + tt[i] * d
+            foot = point - gk[i, k] * n[k]
+        best = max(best, float(g.max()))
+    return ConvexityDefect(max(best, 0.0) / float(unit), point, foot, hull)
+
+
 def convexity_defect(
     polygon: np.ndarray,
     *,
@@ -370,40 +450,9 @@ def convexity_defect(
     -------
     float
         Defect in units of ``unit``; 0 when no boundary point lies in the disk.
+        :func:`convexity_witness` also gives the point attaining it.
     """
-    p = _as_polyline(polygon, True, "polygon")
-    if (centre is None) != (radius is None):
-        raise MetricError("convexity_defect: give both centre and radius, or neither")
-    hull = _hull(p[:-1])
-    h0, h1 = hull, np.roll(hull, -1, axis=0)
-    e = h1 - h0
-    n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1)[:, None]  # inward
-    off = np.einsum("ij,ij->i", n, h0)  # inward distance of x to edge line = n.x - off
-
-    best = 0.0
-    for x0, x1 in zip(p[:-1], p[1:], strict=True):
-        lo, hi = 0.0, 1.0
-        d = x1 - x0
-        if centre is not None:
-            c = np.asarray(centre, dtype=float)
-            interval = _disk_interval(x0, d, c, float(radius))
-            if interval is None:
-                continue
-            lo, hi = interval
-        # g_k(t) = n_k.(x0 + t d) - off_k = alpha_k + beta_k t
-        alpha = n @ x0 - off
-        beta = n @ d
-        cand = [lo, hi]
-        da = alpha[:, None] - alpha[None, :]
-        db = beta[None, :] - beta[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = da / db
-        t = t[np.isfinite(t) & (t > lo) & (t < hi)]
-        cand.extend(t.tolist())
-        tt = np.asarray(cand)
-        g = np.min(alpha[None, :] + tt[:, None] * beta[None, :], axis=1)
-        best = max(best, float(g.max()))
-    return max(best, 0.0) / float(unit)
+    return convexity_witness(polygon, centre=centre, radius=radius, unit=unit).defect
 
 
 def _disk_interval(x0: np.ndarray, d: np.ndarray, c: np.ndarray, r: float):

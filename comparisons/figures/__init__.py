@@ -2,6 +2,15 @@
 
 from __future__ import annotations
 
+from ._data import (
+    FEField,
+    Panel,
+    Series,
+    ZoomPanel,
+)
+from ._fields import (
+    draw_field,
+)
 from ._fracture import (
     broken_lattice_figure,
     broken_ranks,
@@ -17,30 +26,36 @@ from ._gallery import (
     png_bytes,
     write_gallery,
 )
-from ._plots import (
-    FEField,
-    Panel,
+from ._grid import (
     PlotError,
-    Series,
-    ZoomPanel,
-    draw_field,
-    draw_lattice,
-    energy_figure,
-    grid_boundary_loop,
+    as_grid,
+    boundary_polygon,
+    finish_axes,
+    grid_layout,
     grid_shape,
     grid_triangles,
-    hull_defect,
     lattice_bonds,
-    lattices_figure,
     new_figure,
+)
+from ._histories import (
+    energy_figure,
+    stretched_exponential,
+)
+from ._lattice import (
+    LEADER_GID,
+    draw_lattice,
+    draw_leaders,
+    lattices_figure,
+)
+from ._panels import (
     overlay_figure,
     panels_figure,
+    share_limits,
     snapshots_figure,
-    stretched_exponential,
-    vertex_zoom_figure,
 )
 from ._style import (
     COLORS,
+    FIELD_CMAP,
     FIG_SQUARE,
     FIG_WIDE,
     MODEL_LABELS,
@@ -49,8 +64,20 @@ from ._style import (
     figure_style,
     model_color,
 )
+from ._zoom import (
+    DEFECT_GID,
+    defect_label,
+    draw_convexity,
+    vertex_overlay_figure,
+    vertex_zoom_figure,
+)
 
 __all__ = [
+    "FEField",
+    "Panel",
+    "ZoomPanel",
+    "Series",
+    "draw_field",
     "broken_ranks",
     "draw_cracked_lattice",
     "broken_lattice_figure",
@@ -63,31 +90,36 @@ __all__ = [
     "write_gallery",
     "png_bytes",
     "PlotError",
-    "FEField",
-    "Panel",
-    "Series",
-    "ZoomPanel",
     "new_figure",
     "grid_shape",
     "grid_triangles",
     "lattice_bonds",
-    "grid_boundary_loop",
-    "hull_defect",
-    "draw_lattice",
-    "draw_field",
-    "panels_figure",
-    "overlay_figure",
-    "vertex_zoom_figure",
+    "as_grid",
+    "boundary_polygon",
+    "finish_axes",
+    "grid_layout",
     "energy_figure",
-    "snapshots_figure",
-    "lattices_figure",
     "stretched_exponential",
+    "LEADER_GID",
+    "draw_lattice",
+    "draw_leaders",
+    "lattices_figure",
+    "share_limits",
+    "panels_figure",
+    "snapshots_figure",
+    "overlay_figure",
     "COLORS",
     "MODEL_LABELS",
     "RC",
     "PAGE_A4",
     "FIG_WIDE",
     "FIG_SQUARE",
+    "FIELD_CMAP",
     "figure_style",
     "model_color",
+    "DEFECT_GID",
+    "draw_convexity",
+    "defect_label",
+    "vertex_zoom_figure",
+    "vertex_overlay_figure",
 ]

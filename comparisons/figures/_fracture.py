@@ -4,7 +4,7 @@ Every function takes arrays (a lattice shape, positions, the broken-bond lists o
 a run, a :class:`discrete.crack.CrackHistory` or
 :class:`discrete.crack.PlateauStudy`) and returns a pyplot-free
 :class:`matplotlib.figure.Figure`, drawn with the pieces and the style of
-:mod:`comparisons.figures._plots` / :mod:`comparisons.figures._style`:
+the lattice and history modules of :mod:`comparisons.figures`:
 
 * :func:`broken_lattice_figure` -- the deformed lattice with its intact bonds
   (orthogonal and diagonal), the bonds broken by the load in red and the
@@ -16,7 +16,7 @@ a run, a :class:`discrete.crack.CrackHistory` or
 * :func:`plateau_figure` -- plateau duration against ``s_c - s_f`` with the
   power-law and logarithmic fits (Fig 18, the critical study).
 
-matplotlib is imported inside the functions (via :mod:`comparisons.figures._plots`).
+matplotlib is imported inside the functions.
 """
 
 from __future__ import annotations
@@ -26,7 +26,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _plots as P
+from ._data import Series
+from ._grid import lattice_bonds, new_figure
+from ._histories import energy_figure
+from ._lattice import draw_lattice
 from ._style import COLORS, FIG_SQUARE, FIG_WIDE
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -55,7 +58,7 @@ def broken_ranks(shape: tuple[int, int], broken: np.ndarray) -> np.ndarray:
 
 
 def _intact_bonds(shape: tuple[int, int], broken_r: np.ndarray) -> np.ndarray:
-    bonds = P.lattice_bonds(shape, diagonals=True)
+    bonds = lattice_bonds(shape, diagonals=True)
     if not len(broken_r):
         return bonds
     n = int(np.prod(shape))
@@ -114,7 +117,7 @@ def draw_cracked_lattice(
     if t is not None:
         keep = bs <= t
         br, bs = br[keep], bs[keep]
-    P.draw_lattice(ax, x, bonds=_intact_bonds(shape, br), leaders=leaders, bond_width=0.5)
+    draw_lattice(ax, x, bonds=_intact_bonds(shape, br), leaders=leaders, bond_width=0.5)
     defect, load = br[bs == 0], br[bs > 0]
     if len(defect):
         ax.add_collection(LineCollection(_stubs(flat, defect), colors=_DEFECT, linewidths=1.8))
@@ -131,14 +134,19 @@ def draw_cracked_lattice(
         ax.set_title(title)
 
 
-def _legend_handles() -> list:
+def _legend_handles(leaders: bool = False) -> list:
     from matplotlib.lines import Line2D
 
-    return [
+    handles = [
         Line2D([], [], color=COLORS["discrete"], lw=0.6, alpha=0.6, label="intact bond"),
         Line2D([], [], color=COLORS["broken"], lw=1.4, label="broken by the load"),
         Line2D([], [], color=_DEFECT, lw=1.2, label="defect (t = 0)"),
     ]
+    if leaders:
+        handles.append(
+            Line2D([], [], color=COLORS["leader"], marker="o", ls="", ms=4, label="leader")
+        )
+    return handles
 
 
 def broken_lattice_figure(
@@ -159,16 +167,12 @@ def broken_lattice_figure(
     broken_step : (m,) int
     leaders : (k, 2) float64, optional
     """
-    fig = P.new_figure(size)
+    fig = new_figure(size)
     ax = fig.subplots()
     draw_cracked_lattice(ax, positions, broken, broken_step, leaders=leaders, title=title)
-    ax.legend(
-        handles=_legend_handles(),
-        loc="upper center",
-        bbox_to_anchor=(0.5, -0.14),
-        ncols=3,
-        fontsize=7,
-    )
+    # below the axes and their labels (constrained layout makes room), never over them
+    handles = _legend_handles(leaders is not None and len(leaders) > 0)
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
     return fig
 
 
@@ -211,7 +215,7 @@ def crack_snapshots_figure(
     n = len(idx)
     ncols = ncols or min(n, 2 if n == 4 else 3)
     nrows = int(np.ceil(n / ncols))
-    fig = P.new_figure((min(2.9 * ncols + 0.6, 8.2), min(2.9 * nrows + 0.8, 10.5)))
+    fig = new_figure((min(2.9 * ncols + 0.6, 8.2), min(2.9 * nrows + 0.8, 10.5)))
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     ranks = np.asarray(list(leader_ranks), dtype=np.int64)
     for ax, i in zip(axes, idx, strict=False):
@@ -221,7 +225,8 @@ def crack_snapshots_figure(
         draw_cracked_lattice(ax, x, broken, broken_step, t=t, leaders=lead, title=f"t = {t}")
     for ax in axes[n:]:
         ax.set_visible(False)
-    fig.legend(handles=_legend_handles(), loc="outside lower center", ncols=3, fontsize=7)
+    handles = _legend_handles(bool(ranks.size))
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
     if suptitle:
         fig.suptitle(suptitle)
     return fig
@@ -249,19 +254,19 @@ def crack_energy_figure(
     """
     e = np.asarray(energy, dtype=float)
     ev = np.asarray(broken_step, dtype=float)
-    series = P.Series(
+    series = Series(
         label=label,
         t=np.arange(e.size, dtype=float),
         energy=e,
         events=ev[ev > 0],
         markers=dict(markers or {}),
     )
-    return P.energy_figure([series], log=log, normalise=False, title=title, size=FIG_WIDE)
+    return energy_figure([series], log=log, normalise=False, title=title, size=FIG_WIDE)
 
 
 def crack_history_figure(history: Any, *, markers: Mapping[str, float] | None = None) -> Figure:
     """Broken-bond count and crack length against time (a CrackHistory)."""
-    fig = P.new_figure(FIG_WIDE)
+    fig = new_figure(FIG_WIDE)
     ax = fig.subplots()
     t = np.asarray(history.steps)
     ax.step(t, history.broken_count, where="post", color=COLORS["broken"], label="broken bonds")
@@ -290,7 +295,7 @@ def crack_history_figure(history: Any, *, markers: Mapping[str, float] | None = 
 
 def plateau_figure(study: Any, *, title: str | None = None) -> Figure:
     """Plateau duration against ``s_c - s_f`` with both fitted laws (a PlateauStudy)."""
-    fig = P.new_figure(FIG_SQUARE)
+    fig = new_figure(FIG_SQUARE)
     ax = fig.subplots()
     d = np.asarray(study.delta, dtype=float)
     p = np.asarray(study.duration, dtype=float)

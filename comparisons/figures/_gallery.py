@@ -54,7 +54,7 @@ def write_gallery(sections: Sequence[Any], folder: str | Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for sec in sections:
-        for f in getattr(sec, "figures", []):
+        for f in sec.figures:
             if not f.gallery:
                 continue
             dpi, data = DPI, png_bytes(f.fig)

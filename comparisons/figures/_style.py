@@ -1,7 +1,7 @@
 """One matplotlib style for every figure of the toolkit (report, gallery, ``compare``).
 
 The style is applied as a context (:func:`figure_style`) rather than globally, so
-importing :mod:`comparisons.figures._plots` never changes a user's matplotlib settings.
+importing :mod:`comparisons.figures` never changes a user's matplotlib settings.
 Colours are named after what they show, so the same model has the same colour
 on every page of the report.
 
@@ -20,6 +20,7 @@ __all__ = [
     "PAGE_A4",
     "FIG_WIDE",
     "FIG_SQUARE",
+    "FIELD_CMAP",
     "figure_style",
     "model_color",
 ]
@@ -40,6 +41,9 @@ COLORS: dict[str, str] = {
     "reference": "#9A9A9A",
     "event": "#CC0000",
 }
+
+#: The one colour map of |u| for FE fields and shaded lattices alike.
+FIELD_CMAP = "viridis"
 
 #: Names of the continuum models as printed in legends and tables.
 MODEL_LABELS: dict[str, str] = {
@@ -75,7 +79,7 @@ RC: dict[str, object] = {
     "ytick.direction": "out",
     "lines.linewidth": 1.3,
     "lines.markersize": 3.0,
-    "image.cmap": "viridis",
+    "image.cmap": FIELD_CMAP,
     "pdf.fonttype": 42,
     "ps.fonttype": 42,
     "savefig.bbox": None,
@@ -92,7 +96,7 @@ def figure_style() -> Iterator[None]:
     """Context in which figures are drawn *and saved* with the toolkit's style.
 
     Some parameters (``pdf.fonttype``) are read when a figure is saved, so save
-    inside the context too. The figure functions of :mod:`comparisons.figures._plots`
+    inside the context too. The figure functions of :mod:`comparisons.figures`
     build :class:`matplotlib.figure.Figure` objects directly (no pyplot, no GUI
     backend, no global figure registry).
 

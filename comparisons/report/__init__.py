@@ -18,15 +18,18 @@ Modules:
 
 * ``_context``: the section types, the registry, the configuration and the context;
 * ``_build``: the page layout and the PDF;
-* ``_sections``, ``_fracture``, ``_performance``: the sections, per figure group.
+* ``_rules``: every verdict rule, a pure function of the measured numbers;
+* ``_shapes``: measurements shared by the deformation sections;
+* ``_fig4_5``, ``_fig6_7``, ``_fig8``, ``_fig9_12``, ``_fracture`` (with the
+  cached critical study of ``_critical``), ``_appendix``, ``_performance``: the
+  sections, one module per figure group, imported on demand
+  (:data:`EXTENSION_MODULES`) so that importing the package stays cheap.
 """
 
 from __future__ import annotations
 
 from ._build import ReportBuild, build_report
 from ._context import (
-    CONVEXITY_FACTOR,
-    DEFECT_FLOOR,
     EXTENSION_MODULES,
     NEAR_RADIUS,
     Figure,
@@ -43,6 +46,7 @@ from ._context import (
     registered_sections,
     section_titles,
 )
+from ._rules import CONVEXITY_FACTOR, DEFECT_FLOOR, Verdict
 
 __all__ = [
     "ReportBuild",
@@ -64,4 +68,5 @@ __all__ = [
     "register_section",
     "registered_sections",
     "section_titles",
+    "Verdict",
 ]

@@ -304,13 +304,18 @@ def _section_pages(pages: _Pages, n: int, s: Section, fig_no: list[int]) -> None
         caption = f"Figure {fig_no[0]}: {f.caption}"
         old = f.fig._suptitle.get_text() if f.fig._suptitle is not None else ""
         f.fig.suptitle(
-            "\n".join(textwrap.wrap(caption, 110)) + (f"\n{old}" if old else ""),
+            "\n".join(textwrap.wrap(caption, _caption_chars(f.fig))) + (f"\n{old}" if old else ""),
             fontsize=8.5,
             ha="center",
         )
         pages.pdf.savefig(f.fig)
         pages.pages += 1
         fig_no[0] += 1
+
+
+def _caption_chars(fig: Any) -> int:
+    """Characters of an 8.5 pt caption line that fit the figure's width."""
+    return max(40, int(13.5 * float(fig.get_figwidth())))
 
 
 def _publish(tmp: str | Path, out: Path) -> None:

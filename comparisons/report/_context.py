@@ -33,26 +33,24 @@ __all__ = [
     "section_titles",
     "load_extensions",
     "EXTENSION_MODULES",
-    "CONVEXITY_FACTOR",
     "NEAR_RADIUS",
-    "DEFECT_FLOOR",
     "fmt",
     "holds",
 ]
 
 #: Modules imported before a build so that they can register more sections.
 EXTENSION_MODULES: tuple[str, ...] = (
-    "comparisons.report._sections",
+    "comparisons.report._fig4_5",
+    "comparisons.report._fig6_7",
+    "comparisons.report._fig8",
+    "comparisons.report._fig9_12",
     "comparisons.report._fracture",
+    "comparisons.report._appendix",
     "comparisons.report._performance",
 )
 
-#: "FNI loses convexity, SNI does not (or much less)": FNI defect >= this x SNI defect.
-CONVEXITY_FACTOR = 2.0
 #: Radius (units of ``a``) around a loaded vertex within which its convexity defect counts.
 NEAR_RADIUS = 3.0
-#: A defect below this (units of ``a``) is "convex" whatever the ratio.
-DEFECT_FLOOR = 1e-3
 
 
 class ReportError(UserError):
@@ -319,7 +317,7 @@ def _flatten(prefix: str, value: Any) -> list[str]:
 
 
 def _scene_parameters(scene: Any, *, tiny: bool = False) -> str:
-    raw = {k: v for k, v in dict(getattr(scene, "raw", {}) or {}).items() if k != "description"}
+    raw = {k: v for k, v in scene.raw.items() if k != "description"}
     lines = [f"[{scene.name}]"]
     lines += ["  " + s for s in _flatten("", raw) if not s.startswith("name =")]
     if tiny and scene.continuum is not None:
@@ -353,5 +351,3 @@ def fmt(value: Any, digits: int = 3) -> str:
 def holds(flag: bool | None) -> str:
     """Verdict word for tables."""
     return {True: "holds", False: "does NOT hold", None: "no verdict"}[flag]
-
-

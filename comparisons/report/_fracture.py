@@ -3,32 +3,40 @@
 Registered on import through the hook of :mod:`comparisons.report` (orders
 130-180). Each builder runs the shipped fracture scenes through the report's
 cached runner, measures the crack (:mod:`discrete.crack`), the Griffith
-quantities (:mod:`comparisons.engine._griffith`) and -- for Fig 18 -- the critical
+quantities (:mod:`comparisons.engine`) and -- for Fig 18 -- the critical
 threshold and the growth of the plateau, draws the figures of
-:mod:`comparisons.figures._fracture`, and decides the verdict by the rule its text
-states.
+:mod:`comparisons.figures`, and decides the verdict by the rule its text
+states (:mod:`comparisons.report._rules`); the critical study is cached by
+:mod:`comparisons.report._critical`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import json
-import os
 from typing import Any
 
 import numpy as np
 
-from ..figures import _fracture as F
+from ..figures import (
+    broken_lattice_figure,
+    crack_energy_figure,
+    crack_history_figure,
+    crack_snapshots_figure,
+    plateau_figure,
+)
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._critical import critical_study, digits
+from ._rules import (
+    BALANCE_TOL,
+    FLAT,
+    OPEN_DROP,
+    OPEN_WITHIN,
+    crack_outcome_rule,
+    notch_rule,
+    plateau_rule,
+    uniaxial_rule,
+)
 
-#: Fig 16: the energy balance holds if (E_b + E^D crack) / E^D notched is within this of 1.
-BALANCE_TOL = 0.05
-#: Fig 18: "abrupt": the DEE falls below this fraction of its plateau value ...
-OPEN_DROP = 0.3
-#: ... within this many steps of the opening.
-OPEN_WITHIN = 60
-#: Fig 18: "almost flat": relative DEE variation over the quiet interval below this.
-FLAT = 0.01
+__all__ = ["fig13", "fig14_15", "fig16_17", "fig18"]
 
 
 def _history(scene: Any, rec: Any):
@@ -48,7 +56,7 @@ def _leader_ranks(scene: Any) -> list[int]:
 
 
 def _snapshots(scene: Any, rec: Any, times: list[int], title: str):
-    return F.crack_snapshots_figure(
+    return crack_snapshots_figure(
         rec.trajectory,
         rec.trajectory_steps,
         rec.broken,
@@ -76,15 +84,15 @@ def fig13(ctx: ReportContext) -> Section:
     area = deformed_area(scene.model.lattice.shape, rec.positions)
     s2 = discrete_stress_squared(e, area)
     t_stop = max(int(g.motion.end_time) for g in scene.model.leaders)
-    efig = F.crack_energy_figure(rec.energy, np.zeros(0), markers={"stop": t_stop})
-    lat_fig = F.broken_lattice_figure(
+    efig = crack_energy_figure(rec.energy, np.zeros(0), markers={"stop": t_stop})
+    lat_fig = broken_lattice_figure(
         rec.positions,
         np.zeros((0, 2, 2), int),
         np.zeros(0, int),
         title=f"equilibrium, t = {rec.t}",
         leaders=rec.positions.reshape(-1, 2)[_leader_ranks(scene)],
     )
-    ok = bool(rec.equilibrium_reached) and gap < 1e-6 and s2 > 0
+    rule = uniaxial_rule(bool(rec.equilibrium_reached), gap, s2)
     return Section(
         title="",
         claim=(
@@ -109,7 +117,7 @@ def fig13(ctx: ReportContext) -> Section:
                 "boundary-node loop).",
             )
         ],
-        verdict=ok,
+        verdict=rule.holds,
         verdict_text=(
             "Rule: the stepping stops at equilibrium (tol 1e-10) and agrees with the direct "
             f"sparse solve within 1e-6 a. Measured: reached = {rec.equilibrium_reached}, "
@@ -143,7 +151,7 @@ def fig14_15(ctx: ReportContext) -> Section:
         )
         figs.append(
             Figure(
-                F.crack_history_figure(h, markers={"stop": 80}),
+                crack_history_figure(h, markers={"stop": 80}),
                 f"{name}: broken bonds and crack length against time.",
             )
         )
@@ -157,8 +165,9 @@ def fig14_15(ctx: ReportContext) -> Section:
                 h.split_step,
             ]
         )
-    stable = outcome["fig14-crack-stable"].split_step is None
-    split = outcome["fig15-crack-split"].split_step is not None
+    rule = crack_outcome_rule(
+        outcome["fig14-crack-stable"].split_step, outcome["fig15-crack-split"].split_step
+    )
     from discrete.crack import critical_threshold
 
     ctx.status("fig14-crack-stable: critical threshold by bisection")
@@ -184,12 +193,12 @@ def fig14_15(ctx: ReportContext) -> Section:
             Table(
                 "Critical threshold of this scene (bisection, runs of 2000 steps)",
                 ["s_c", "stable", "splitting", "runs", "latest split seen"],
-                [[*_digits(crit), len(crit.evaluations), slowest]],
+                [[*digits(crit), len(crit.evaluations), slowest]],
                 note="Between the paper's two thresholds; near it the split comes late "
                 "(the almost-steady behaviour of Fig 18 in this scene too).",
             ),
         ],
-        verdict=stable and split,
+        verdict=rule.holds,
         verdict_text=(
             "Rule: fig14 keeps one component to the end of its run, fig15 splits. Measured: "
             f"fig14 split step {outcome['fig14-crack-stable'].split_step}, "
@@ -218,18 +227,21 @@ def fig16_17(ctx: ReportContext) -> Section:
     g = griffith_for_model(scene.model, rec)
     t_stop = max(int(gr.motion.end_time) for gr in scene.model.leaders)
     last = h.growth_stopped()
-    stable = h.split_step is None and (last is None or last < rec.t / 2)
-    balance_ok = abs(g.balance_notched - 1) < BALANCE_TOL
+    rule = notch_rule(h.split_step, last, rec.t, g.balance_notched)
     figs = [
         Figure(
-            F.broken_lattice_figure(
-                rec.positions, rec.broken, rec.broken_step, title=f"fig16-notch, t = {rec.t}"
+            broken_lattice_figure(
+                rec.positions,
+                rec.broken,
+                rec.broken_step,
+                title=f"fig16-notch, t = {rec.t}",
+                leaders=rec.positions.reshape(-1, 2)[_leader_ranks(scene)],
             ),
             "Fig 17: the notch (grey) and the bond broken by the load (red), drawn as crack "
-            "faces on the deformed lattice at equilibrium.",
+            "faces on the deformed lattice at equilibrium (leaders red).",
         ),
         Figure(
-            F.crack_energy_figure(rec.energy, rec.broken_step, markers={"stop": t_stop}),
+            crack_energy_figure(rec.energy, rec.broken_step, markers={"stop": t_stop}),
             "DEE history with the break events and the cumulative broken count.",
         ),
     ]
@@ -253,7 +265,7 @@ def fig16_17(ctx: ReportContext) -> Section:
                 "threshold never reached.",
             )
         ],
-        verdict=stable and balance_ok,
+        verdict=rule.holds,
         verdict_text=(
             "Rule: the body stays whole and no bond breaks in the second half of the run "
             f"(stable crack), and |(E_b + E^D crack) / E^D notched - 1| < {BALANCE_TOL}. "
@@ -283,22 +295,28 @@ def fig18(ctx: ReportContext) -> Section:
     p = plateau(rec.broken_step, t_stop, h.split_step)
     e = np.asarray(rec.energy)
     steps = 1500 if ctx.config.tiny else 3000
-    search, fine, study = _critical_study(ctx, base.model, steps)
-    flat = abrupt = False
+    search, fine, study = critical_study(ctx, base.model, steps)
     var = drop = float("nan")
     if p.t_open is not None:
         quiet = e[min(t_stop + 100, p.t_open - 1) : p.t_open]
         var = float((quiet.max() - quiet.min()) / quiet.mean())
         j = min(p.t_open + OPEN_WITHIN, len(e) - 1)
         drop = float(e[j] / e[p.t_open - 1])
-        flat, abrupt = var < FLAT, drop < OPEN_DROP
-    long_plateau = p.t_open is not None and p.duration > t_stop
     s_f = scene.model.fracture.threshold
-    below = fine.splitting - 1e-6 < s_f < fine.stable
+    rule = plateau_rule(
+        t_open=p.t_open,
+        duration=p.duration,
+        t_stop=t_stop,
+        variation=var,
+        drop=drop,
+        threshold=s_f,
+        splitting=fine.splitting,
+        stable=fine.stable,
+    )
     fit = study.fit
     figs = [
         Figure(
-            F.crack_energy_figure(
+            crack_energy_figure(
                 e, rec.broken_step, markers={"stop": t_stop, "opening": p.t_open or 0}
             ),
             "DEE history: loading, the almost flat plateau, the abrupt opening.",
@@ -313,7 +331,7 @@ def fig18(ctx: ReportContext) -> Section:
             "Snapshots: the stop, mid-plateau, the split, the end.",
         ),
         Figure(
-            F.plateau_figure(study, title="plateau growth near s_c"),
+            plateau_figure(study, title="plateau growth near s_c"),
             "Plateau duration against s_c - s_f with the two fitted laws.",
         ),
     ]
@@ -353,8 +371,8 @@ def fig18(ctx: ReportContext) -> Section:
                 f"Critical threshold (bisection, runs of {steps} steps)",
                 ["tol", "s_c", "stable", "splitting", "runs"],
                 [
-                    ["1e-4", *_digits(search), len(search.evaluations)],
-                    ["fine", *_digits(fine), len(fine.evaluations)],
+                    ["1e-4", *digits(search), len(search.evaluations)],
+                    ["fine", *digits(fine), len(fine.evaluations)],
                 ],
             ),
             Table(
@@ -365,7 +383,7 @@ def fig18(ctx: ReportContext) -> Section:
             ),
             Table("Growth law fits", ["law", "fit", "rms rel. residual"], fit_rows),
         ],
-        verdict=bool(long_plateau and flat and abrupt and below),
+        verdict=rule.holds,
         verdict_text=(
             f"Rule: s_f of the scene lies within 1e-6 below s_c; the plateau lasts longer than "
             f"the loading ({t_stop} steps); the DEE varies by < {FLAT:.0%} over it; after the "
@@ -387,78 +405,6 @@ def fig18(ctx: ReportContext) -> Section:
             "growth law": fit.best if fit else None,
         },
     )
-
-
-def _critical_study(ctx: ReportContext, model: Any, steps: int):
-    """Bisection to 1e-4, refined bisection, plateau study; cached as JSON by content hash."""
-    from discrete.crack import (
-        CriticalSearch,
-        GrowthFit,
-        PlateauStudy,
-        critical_threshold,
-        plateau_study,
-    )
-
-    from ..engine import model_key
-
-    tiny = ctx.config.tiny
-    fine_tol = 1e-9 if tiny else 1e-12
-    deltas = [1e-3, 1e-5, 1e-7] if tiny else [10.0**-k for k in range(2, 11)]
-    key = model_key(model, kind="critical-study", steps=steps, fine_tol=fine_tol, deltas=deltas)
-    path = ctx.cache_dir / "fracture" / f"{key}.json"
-    if ctx.config.use_cache and path.exists():
-        try:
-            d = json.loads(path.read_text())
-            fits = [None if f is None else GrowthFit(**f) for f in (d["fit"], d["fit_split"])]
-            arr = {k: np.array(d["study"][k], dtype=float) for k in _STUDY_ARRAYS}
-            study = PlateauStudy(
-                d["study"]["critical"],
-                **arr,
-                t_stop=d["study"]["t_stop"],
-                fit=fits[0],
-                fit_split=fits[1],
-            )
-            return CriticalSearch(**d["search"]), CriticalSearch(**d["fine"]), study
-        except (KeyError, TypeError, ValueError) as e:  # stale or corrupt: recompute
-            ctx.status(f"ignoring cache entry {path.name}: {e}")
-    ctx.status("fig16-notch: critical threshold by bisection")
-    search = critical_threshold(model, stable=2.62, splitting=2.4, steps=steps, tol=1e-4)
-    fine = critical_threshold(
-        model,
-        stable=search.stable,
-        splitting=search.splitting,
-        steps=steps,
-        tol=fine_tol,
-        max_evaluations=200,
-    )
-    ctx.status("fig16-notch: plateau study")
-    study = plateau_study(model, fine.stable, deltas, steps=steps)
-    doc = {
-        "search": dataclasses.asdict(search),
-        "fine": dataclasses.asdict(fine),
-        "study": {
-            "critical": study.critical,
-            "t_stop": study.t_stop,
-            **{k: [float(v) for v in getattr(study, k)] for k in _STUDY_ARRAYS},
-        },
-        "fit": None if study.fit is None else dataclasses.asdict(study.fit),
-        "fit_split": None if study.fit_split is None else dataclasses.asdict(study.fit_split),
-    }
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(doc))  # inf/nan allowed: Python's json reads them back
-        os.replace(tmp, path)
-    except OSError as e:  # a read-only cache only costs time
-        ctx.status(f"cannot cache the critical study ({e})")
-    return search, fine, study
-
-
-_STUDY_ARRAYS = ("delta", "thresholds", "t_open", "duration", "split_step")
-
-
-def _digits(c: Any) -> list[str]:
-    return [f"{v:.12f}" for v in (c.threshold, c.stable, c.splitting)]
 
 
 def _int(v: float) -> int | None:

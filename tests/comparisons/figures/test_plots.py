@@ -1,4 +1,4 @@
-"""Figure functions on constructed arrays: geometry helpers exact, figures well formed."""
+"""Figure functions on constructed arrays: grid helpers exact, figures well formed."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from comparisons.figures import _plots as P
+from comparisons import figures as P
 from comparisons.figures._style import figure_style
 
 
@@ -75,38 +75,13 @@ def test_lattice_bonds_counts_and_intact_table() -> None:
         P.lattice_bonds((nx, ny), intact=intact)
 
 
-def test_boundary_loop_matches_the_metrics_loop_cyclically() -> None:
-    from comparisons.engine._metrics import boundary_loop
-
-    for shape in [(2, 2), (5, 3), (12, 12)]:
-        mine, theirs = P.grid_boundary_loop(shape), boundary_loop(shape)
-        assert sorted(mine) == sorted(theirs)
-        shift = int(np.flatnonzero(theirs == mine[0])[0])
-        assert np.array_equal(np.roll(theirs, -shift), mine)
-
-
-def test_hull_defect_of_convex_and_dented_polygons() -> None:
-    square = np.array([[0, 0], [2, 0], [2, 2], [1, 2], [0, 2]], dtype=float)
-    d, i, _ = P.hull_defect(square)
-    assert d == pytest.approx(0.0, abs=1e-12)
-    dented = square.copy()
-    dented[3] = [1.0, 1.4]  # a dent of depth 0.6 in the top edge
-    d, i, foot = P.hull_defect(dented)
-    assert d == pytest.approx(0.6)
-    assert i == 3 and np.allclose(foot, [1.0, 2.0])
-    d_far, i_far, _ = P.hull_defect(dented, near=np.array([0.0, 0.0]), radius=0.5)
-    assert d_far == 0.0 and i_far == 0  # only the convex corner (0, 0) counts
-
-
-def test_hull_defect_agrees_with_the_metric_at_vertices() -> None:
-    from comparisons.engine._metrics import convexity_defect
+def test_boundary_polygon_is_the_engine_loop() -> None:
+    from comparisons.engine import boundary_loop
 
     x = _bent()
-    loop = x.reshape(-1, 2)[P.grid_boundary_loop(x.shape[:2])]
-    d, _, _ = P.hull_defect(loop)
-    exact = convexity_defect(loop)
-    assert 0 < d <= exact + 1e-12  # the metric maximises along edges too
-    assert d == pytest.approx(exact, rel=0.2)
+    poly = P.boundary_polygon(x)
+    assert np.array_equal(poly, x.reshape(-1, 2)[boundary_loop(x.shape[:2])])
+    assert not hasattr(P, "grid_boundary_loop") and not hasattr(P, "hull_defect")
 
 
 def test_fefield_validation_and_grid_constructor() -> None:
@@ -135,7 +110,8 @@ def test_panels_overlay_has_field_colorbar_and_labels() -> None:
         )
         pdf = _pdf_bytes(fig)
     titles = [ax.get_title() for ax in fig.axes]
-    assert "discrete on Cauchy" in titles and "discrete on second gradient" in titles
+    assert "Cauchy" in titles and "second gradient" in titles
+    assert "discrete lattice" in fig.get_suptitle()
     assert any(ax.get_ylabel() == "|u| / a" for ax in fig.axes)  # the shared colour bar
     assert _labels(fig)[:2] == ["x / a", "x / a"]
     assert pdf.startswith(b"%PDF") and pdf.rstrip().endswith(b"%%EOF")
@@ -158,17 +134,14 @@ def test_panels_field_colour_scale_is_shared() -> None:
     assert limits == {(0.0, round(float(big.magnitude.max()), 12))}
 
 
-def test_vertex_zoom_prints_the_given_defect_and_frames_the_vertex() -> None:
+def test_vertex_zoom_frames_the_vertex() -> None:
     x = _bent()
-    loop = x.reshape(-1, 2)[P.grid_boundary_loop(x.shape[:2])]
+    loop = P.boundary_polygon(x)
     v = x[-1, -1]
     with figure_style():
         fig = P.vertex_zoom_figure(
-            [P.ZoomPanel("FNI", loop, v, 2.0), P.ZoomPanel("SNI", loop, v, 2.0, defect=0.123)]
+            [P.ZoomPanel("FNI", loop, v, 2.0), P.ZoomPanel("SNI", loop, v, 1.0)]
         )
-    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
-    d, _, _ = P.hull_defect(loop, near=v, radius=2.0)
-    assert f"defect {d:.3g} a" in texts and "defect 0.123 a" in texts
     for ax in fig.axes[:2]:
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
         assert x0 < v[0] < x1 and y0 < v[1] < y1
@@ -222,9 +195,9 @@ def test_lattices_figure_legend() -> None:
     assert labels == ["fast", "slow"]
 
 
-def test_importing_plots_does_not_import_matplotlib() -> None:
+def test_importing_figures_does_not_import_matplotlib() -> None:
     code = (
-        "import sys, comparisons.figures._plots, comparisons.figures._style; "
+        "import sys, comparisons.figures, comparisons.figures._style; "
         "print('matplotlib' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -54,3 +54,22 @@ def test_fig14_section_places_the_critical_threshold_between_the_papers(sections
     s_c = sections["Fig 14/15"].summary["fig14 s_c"]
     assert 1.12 < s_c < 1.17
     assert s_c == pytest.approx(1.1594, abs=2e-4)
+
+
+def test_every_cracked_lattice_marks_its_leaders_and_legends_clear_the_labels(sections):
+    from comparisons.figures import LEADER_GID
+
+    seen = 0
+    for name, s in sections.items():
+        for f in s.figures:
+            f.fig.canvas.draw()
+            for ax in f.fig.axes:
+                if ax.get_xlabel() != "x / a":
+                    continue  # histories
+                marks = [c for c in ax.collections if c.get_gid() == LEADER_GID]
+                assert marks and len(marks[0].get_offsets()), f"{name}: {ax.get_title()!r}"
+                seen += 1
+                label = ax.xaxis.label.get_window_extent()
+                for leg in f.fig.legends:
+                    assert not leg.get_window_extent().overlaps(label), name
+    assert seen >= 10

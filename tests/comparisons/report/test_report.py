@@ -15,7 +15,7 @@ from comparisons.engine import _runcache as runcache
 from comparisons.report import _build as report_build
 from comparisons.report import _context as report_context
 
-#: The deformation rows of SPEC 6 that comparisons.report._sections provides.
+#: The deformation rows of the catalogue, from the report's per-figure section modules.
 EXPECTED = [
     "Fig 4 (a): vertex pulled and pushed, FNI vs SNI",
     "Fig 4/5 (b): static vertex pull vs Cauchy and second gradient",
@@ -54,7 +54,7 @@ def registry(monkeypatch):
 
 
 def _fake_builder(ctx: R.ReportContext) -> R.Section:
-    from comparisons.figures import _plots as P
+    from comparisons import figures as P
 
     t = np.arange(50, dtype=float)
     fig = P.energy_figure([P.Series("decay", t, np.exp(-0.1 * t))])
