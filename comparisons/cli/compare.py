@@ -86,7 +86,7 @@ def figure_files(cmp) -> dict:
     """
     import io
 
-    from ..figures import FEField, figure_style, overlay_figure
+    from ..figures import FEField, figure_style, grid_shape, overlay_figure
     from ..io import bytes_writer
 
     fields = {}
@@ -95,9 +95,12 @@ def figure_files(cmp) -> dict:
             fields[name] = FEField(fe.mesh_points, fe.mesh_triangles, fe.mesh_u, label=name)
         else:
             fields[name] = cmp.u_models[name]
+    ny = grid_shape(cmp.points)[1]
+    loaded = [int(i) * ny + int(j) for i, j in cmp.metrics["loaded_vertices"]]
+    leaders = (cmp.points + cmp.u_discrete)[loaded]  # the loaded vertices are leaders
     buf = io.BytesIO()
     with figure_style():  # drawn and saved in the report's style
-        fig = overlay_figure(cmp.points, cmp.u_discrete, fields, title=cmp.scene)
+        fig = overlay_figure(cmp.points, cmp.u_discrete, fields, title=cmp.scene, leaders=leaders)
         fig.savefig(buf, format="pdf")
     return {"overlay.pdf": bytes_writer(buf.getvalue())}
 

@@ -197,8 +197,8 @@ def vertex_overlay_figure(
     markers, styles = ["o", "s", "^", "D", "v", "P"], ["-", "-", ":", ":", "-.", "-."]
     for n, p in enumerate(panels):
         v = np.asarray(p.vertex, dtype=float)
-        w = convexity_witness(p.loop, centre=v, radius=p.radius, unit=p.unit)
-        draw_convexity(
+        first = len(ax.lines)
+        w = draw_convexity(
             ax,
             p.loop,
             centre=v,
@@ -208,9 +208,9 @@ def vertex_overlay_figure(
             boundary=styles[n % len(styles)] + markers[n % len(markers)],
             hull_color=p.color,
             defect_color=p.color,
-            label=f"{p.title}: {defect_label(w.defect)}",
             hull_label=None,
         )
+        ax.lines[first].set_label(f"{p.title}: {defect_label(w.defect)}")  # the boundary line
         draw_leaders(ax, v[None], size=10.0)
     c, h = _windows(panels, True)[0]
     _frame(ax, c, h, title or "")
