@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from ._formats import add_format_option
 
 __all__ = ["add_parser", "run"]
 
@@ -49,8 +50,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument("--no-cache", action="store_true", help="re-solve every FE problem")
     p.add_argument(
-        "--all-rows", action="store_true", help="print every metric, not only those that moved"
+        "--all-rows",
+        action="store_true",
+        help="print every metric, not only those that moved (csv and json always list every one)",
     )
+    add_format_option(p, "the check")
     return p
 
 
@@ -66,7 +70,15 @@ def run(args: argparse.Namespace) -> int:
     if args.measure:
         raise UserError("--measure goes with --update")
     report = run_check(args.baseline, args.subset, cache=cache)
-    print(report.table(only_moved=not args.all_rows), file=sys.stdout)
+    if args.format == "table":
+        print(report.table(only_moved=not args.all_rows), file=sys.stdout)
+    else:
+        from ._formats import CHECK_COLUMNS, check_document, check_rows, csv_text, json_text
+
+        if args.format == "csv":
+            print(csv_text(CHECK_COLUMNS, check_rows(report)), file=sys.stdout)
+        else:
+            print(json_text(check_document(report)), file=sys.stdout)
     if not report.ok:
         print(f"centroid-fe check: REGRESSION against {report.baseline_path}", file=sys.stderr)
         return 1

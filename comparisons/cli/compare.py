@@ -7,6 +7,8 @@ import logging
 import sys
 from pathlib import Path
 
+from ._formats import add_format_option
+
 __all__ = ["add_parser", "run", "figure_files"]
 
 logger = logging.getLogger(__name__)
@@ -74,7 +76,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument("--no-cache", action="store_true", help="solve every FE problem afresh")
     p.add_argument("--no-figures", action="store_true", help="write only compare.npz/metrics.json")
-    p.add_argument("--quiet", action="store_true", help="no summary table")
+    add_format_option(p, "the metrics on stdout")
+    p.add_argument("--quiet", action="store_true", help="print nothing (files are still written)")
     return p
 
 
@@ -149,7 +152,24 @@ def run(args: argparse.Namespace) -> int:
     )
     figures = {} if args.no_figures else figure_files(cmp)
     paths = write_comparison(cmp, out, extra=figures)  # data and figures: all or nothing
-    if not args.quiet:
+    if args.quiet:
+        return 0
+    written = f"-> {', '.join(str(p) for p in paths)}"
+    if args.format == "table":
         print(_summary(cmp), file=sys.stdout)
-        print(f"-> {', '.join(str(p) for p in paths)}", file=sys.stdout)
+        print(written, file=sys.stdout)
+        return 0
+    from ._formats import (
+        COMPARE_COLUMNS,
+        comparison_document,
+        comparison_rows,
+        csv_text,
+        json_text,
+    )
+
+    if args.format == "csv":
+        print(csv_text(COMPARE_COLUMNS, comparison_rows(cmp)), file=sys.stdout)
+    else:
+        print(json_text(comparison_document(cmp)), file=sys.stdout)
+    print(written, file=sys.stderr)  # stdout holds the document only
     return 0
