@@ -1,4 +1,4 @@
-"""Discrete Energy Equivalent (SPEC 2.5, paper eq. 2)."""
+"""Discrete Energy Equivalent (paper eq. 2; docs/model.md, "DEE")."""
 
 from __future__ import annotations
 

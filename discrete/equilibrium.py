@@ -1,4 +1,4 @@
-"""Direct equilibrium of held leaders (SPEC 2.6): one sparse LU, one solve per coordinate.
+"""Direct equilibrium of held leaders: one sparse LU, one solve per coordinate.
 
 Unknowns are the true elements that are not held leaders. Each sits at the
 weighted centroid ``sum w_q y_q / sum w_q`` of its neighbour slots (a weighted

@@ -1,4 +1,4 @@
-"""Bonds, the adjacency table and fracture bookkeeping (SPEC 2.4).
+"""Bonds, the adjacency table and fracture bookkeeping (docs/model.md, "Fracture").
 
 A bond is a pair of true elements whose offset is a slot of the neighbourhood
 (for the default ball: within Chebyshev index distance ``r``). Each
@@ -138,7 +138,7 @@ def intact_table(lattice: Lattice, bond_intact: np.ndarray) -> np.ndarray:
 
 
 def components(lattice: Lattice, intact: np.ndarray) -> tuple[int, np.ndarray]:
-    """Connected components of the intact-bond graph (SPEC 2.4: split if > 1).
+    """Connected components of the intact-bond graph (the body is split if > 1).
 
     Parameters
     ----------

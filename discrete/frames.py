@@ -1,4 +1,4 @@
-"""Starts, segments and frames of the propagation (SPEC 2.2).
+"""Starts, segments and frames of the propagation (docs/model.md, "Frames").
 
 A *start* is a prescribed leader (true or fictitious) or a pseudo-leader. The
 frame of a true non-start element is its smallest Chebyshev index distance to a

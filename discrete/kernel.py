@@ -1,4 +1,4 @@
-"""The compiled frame sweep (SPEC 2.3, 2.4): the whole time loop in numba.
+"""The compiled frame sweep (time steps and fracture): the whole time loop in numba.
 
 State layout: ``xs`` is ``(d, n_padded)`` float64, one contiguous row per
 coordinate, indexed by the flat padded index of :class:`discrete.Lattice`
@@ -233,7 +233,7 @@ def _fracture_check(
     xs, step, true_flat, n_last, rank, slot_off, slot_len, thr, thr2_lo, intact, nbroken, a_b,
     brk_rank, brk_slot, brk_step, brk_energy, nbrk,
 ):  # fmt: skip
-    """Break every intact bond with ``|x_k - x_q| > s_f a_b |q - k|`` (SPEC 2.4).
+    """Break every intact bond with ``|x_k - x_q| > s_f a_b |q - k|`` (the fracture rule).
 
     Slot by slot and row by row: a branch-free pass flags a row that may hold a
     break (squared-distance pre-filter), only such rows are rescanned with the

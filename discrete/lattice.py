@@ -1,4 +1,4 @@
-"""Lattice geometry: indices, neighbourhoods and the fictitious frame (SPEC 2.1).
+"""Lattice geometry: indices, neighbourhoods and the fictitious frame (docs/model.md, "Lattice").
 
 Positions live in a *padded* array: the true grid of ``shape`` surrounded by ``r``
 layers of fictitious elements on every side. An element index ``k`` (a tuple with

@@ -1,4 +1,4 @@
-"""Leaders and their prescribed motions (SPEC 2.2).
+"""Leaders and their prescribed motions (docs/model.md, "Leaders").
 
 A leader's position is ``x_L(t) = x_L(0) + u(t)`` where ``u`` is the motion's
 displacement. Motions are evaluated for a whole time range at once

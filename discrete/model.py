@@ -1,4 +1,4 @@
-"""The discrete model as explicit, validated data (SPEC 2, 3).
+"""The discrete model as explicit, validated data (docs/model.md; the scene keys in docs/scenes.md).
 
 A :class:`Model` says *what* is simulated (lattice, initial configuration,
 leaders, pseudo-leaders, fracture); :func:`discrete.simulate` and
@@ -107,7 +107,7 @@ def initial_positions(lattice: Lattice, initial: Initial) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Fracture:
-    """Bond breaking (SPEC 2.4).
+    """Bond breaking (docs/model.md, "Fracture").
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""A plain numpy implementation of SPEC 2.3-2.5, the reference for the tests.
+"""The model rules (time step, fracture, DEE) in plain numpy: the reference for the tests.
 
 Readable and slow, written apart from the kernel path: positions live in a
 padded ``(*padded_shape, d)`` array addressed by index tuples, frames are found
@@ -202,7 +202,7 @@ def oracle_run(
     hook: Callable[[np.ndarray], None] | None = None,
     energy: bool = False,
 ) -> dict:
-    """Run ``steps`` steps of SPEC 2.3-2.4 with plain numpy.
+    """Run ``steps`` time steps (with fracture) with plain numpy.
 
     Returns
     -------

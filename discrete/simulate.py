@@ -1,4 +1,4 @@
-"""Time stepping of a :class:`Model` (SPEC 2.3, 2.4): the thin shell around the kernel.
+"""Time stepping of a :class:`Model` (time steps and fracture): the thin shell around the kernel.
 
 :func:`simulate` cuts the run into segments (between releases) and chunks
 (for progress reports and bounded memory), precomputes the leader
@@ -237,7 +237,7 @@ def simulate(
     progress: Callable[[int, int], None] | None = None,
     chunk: int | None = None,
 ) -> Result:
-    """Run the centroid model in time (SPEC 2.3, with fracture 2.4).
+    """Run the centroid model in time (docs/model.md, "One time step" and "Fracture").
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""A scene does only what it asks for (SPEC 8, issue 6 item 2).
+"""A scene does only what it asks for: no bookkeeping, history or solver it does not need.
 
 Covered elsewhere, not repeated here:
 

@@ -1,4 +1,4 @@
-"""Griffith's energy balance read on the discrete model (paper section 3.3, SPEC 5).
+"""Griffith's energy balance read on the discrete model (paper section 3.3).
 
 The paper writes Griffith's 2D energy (eq. 4) with the discrete variables (eq. 5),
 
@@ -30,7 +30,7 @@ the notched body whose threshold is never reached (``E^D_notched``): the second
 ratio isolates what the bonds broken by the load took away.
 
 Only bonds of Chebyshev distance 1 enter ``E_b`` by default, because only
-those enter ``E^D`` (SPEC 2.5); ``range = r`` counts every bond of the range.
+those enter ``E^D`` (the DEE, docs/model.md); ``range = r`` counts every bond of the range.
 """
 
 from __future__ import annotations
@@ -273,7 +273,7 @@ def griffith_for_model(
 
     The twin is ``model`` without ``fracture`` (same lattice, leaders and
     initial state): its equilibrium comes from the direct sparse solve
-    (SPEC 2.6), so the stress ``sigma^D`` is that of an exact equilibrium. The
+    (:func:`discrete.equilibrium`), so the stress ``sigma^D`` is that of an exact equilibrium. The
     notched twin keeps the defects with a threshold no bond reaches
     (``1e100``) and is stepped to equilibrium (``tol``, ``max_steps``).
 

@@ -212,7 +212,7 @@ def continuum_setup(
 
 
 def _sides_of(k: tuple[int, ...], shape: tuple[int, ...]) -> tuple[str, ...]:
-    """The domain sides a boundary node faces: its patch runs to them (SPEC's ``patch = 0``).
+    """The domain sides a boundary node faces: its patch runs to them (the scene key ``patch = 0``).
 
     The material between a boundary leader's node and the domain edge belongs to
     that leader's cell, so its patch always reaches the edge; ``patch`` only sets

@@ -1,4 +1,4 @@
-"""Shape and energy metrics of the comparisons (SPEC 5), pure numpy/scipy.
+"""Shape and energy metrics of the comparisons (``metrics.json``), pure numpy/scipy.
 
 Everything here works on plain arrays, so each function can be checked on a
 constructed case:
@@ -64,7 +64,7 @@ def _check_scale(scale: float) -> float:
 
 
 def rms_error(u_a: np.ndarray, u_b: np.ndarray, scale: float = 1.0) -> float:
-    """``sqrt(mean_k |u_a(k) - u_b(k)|^2) / U`` (SPEC 5).
+    """``sqrt(mean_k |u_a(k) - u_b(k)|^2) / U`` over the lattice nodes.
 
     Parameters
     ----------
@@ -84,7 +84,7 @@ def rms_error(u_a: np.ndarray, u_b: np.ndarray, scale: float = 1.0) -> float:
 
 
 def max_error(u_a: np.ndarray, u_b: np.ndarray, scale: float = 1.0) -> float:
-    """``max_k |u_a(k) - u_b(k)| / U`` (SPEC 5); arguments as :func:`rms_error`."""
+    """``max_k |u_a(k) - u_b(k)| / U``; arguments as :func:`rms_error`."""
     a, b = _pair(u_a, u_b)
     s = _check_scale(scale)
     return float(np.max(np.sqrt(np.sum((a - b) ** 2, axis=1))) / s)

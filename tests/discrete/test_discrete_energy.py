@@ -1,4 +1,4 @@
-"""DEE (SPEC 2.5, eq. 2), its range-r variant and the per-bond terms."""
+"""DEE (paper eq. 2), its range-r variant and the per-bond terms."""
 
 from __future__ import annotations
 

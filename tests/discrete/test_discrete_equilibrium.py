@@ -1,4 +1,4 @@
-"""Direct equilibrium (SPEC 2.6) == the long-run limit of the time stepping."""
+"""Direct equilibrium == the long-run limit of the time stepping."""
 
 from __future__ import annotations
 

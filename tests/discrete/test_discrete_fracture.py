@@ -1,4 +1,4 @@
-"""Fracture inside the kernel (SPEC 2.4): timing of breaks, irreversibility, defects, SNI."""
+"""Fracture inside the kernel: timing of breaks, irreversibility, defects, SNI."""
 
 from __future__ import annotations
 

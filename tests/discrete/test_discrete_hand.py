@@ -1,4 +1,4 @@
-"""Hand-computed steps of the centroid model (SPEC 2.3), worked out in the comments."""
+"""Hand-computed steps of the centroid model (one time step), worked out in the comments."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Compiled kernel == numpy oracle == the C reference sweep (SPEC 2.3, 2.4)."""
+"""Compiled kernel == numpy oracle == the C reference sweep (one time step, fracture)."""
 
 from __future__ import annotations
 

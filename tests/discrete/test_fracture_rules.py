@@ -1,4 +1,4 @@
-"""The fracture rule of SPEC 2.4 seen through scene files and ``centroid-fe run``.
+"""The fracture rule seen through scene files and ``centroid-fe run``.
 
 Expected break steps are computed here by hand (closed forms or a two-line
 recursion), independently of the kernel, with a margin check so that no

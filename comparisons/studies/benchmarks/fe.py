@@ -10,7 +10,7 @@ of half-width 0.5 at (0, 0) and (11, 11) moved by ``(-U, -U)`` and ``(U, U)``):
 * the direct / AMG-CG crossover (solve time against free DOFs);
 * Cauchy P2 at about 1e5 DOFs against NGSolve on the very same mesh, in the
   same run: NGSolve is called in a subprocess with a Python that has it
-  (``$NGSOLVE_PYTHON``, else ``/tmp/ngvenv/bin/python``); "not available" otherwise.
+  (the interpreter named by ``$NGSOLVE_PYTHON``); "not available" otherwise.
 
 Run: ``python benchmarks/fe.py [--out bench_fe.json] [--repeat 3] [--quick]``.
 """
@@ -93,11 +93,11 @@ def _crossover(levels, repeat: int, material: Material) -> dict:
 
 
 def _ngsolve_python() -> str | None:
-    for cand in (os.environ.get("NGSOLVE_PYTHON"), "/tmp/ngvenv/bin/python"):
-        if cand and Path(cand).exists():
-            probe = subprocess.run([cand, "-c", "import ngsolve"], capture_output=True)
-            if probe.returncode == 0:
-                return cand
+    cand = os.environ.get("NGSOLVE_PYTHON")
+    if cand and Path(cand).exists():
+        probe = subprocess.run([cand, "-c", "import ngsolve"], capture_output=True)
+        if probe.returncode == 0:
+            return cand
     return None
 
 

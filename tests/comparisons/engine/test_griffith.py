@@ -1,4 +1,4 @@
-"""Griffith quantities (paper 3.3, SPEC 5) on the paper's numbers and constructed cases."""
+"""Griffith quantities (paper 3.3) on the paper's numbers and constructed cases."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """The discrete half of the paper's convexity claim (Fig 4/5), as measured here.
 
 The paper says the FNI lattice loses boundary convexity around a pulled vertex
-and the SNI lattice does not. Under SPEC 2.1 (the neighbourhood of range r is
+and the SNI lattice does not. Under the model rules here (the neighbourhood of range r is
 every element within Chebyshev distance r) we measure something else: both
 lattices lose convexity near the vertex by about the same amount, while the
 continuum half of the claim holds (Cauchy vs second gradient, in

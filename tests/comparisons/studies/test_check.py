@@ -1,4 +1,4 @@
-"""Regression check against tests/data/baseline_metrics.json (issue 5 item 5)."""
+"""Regression check against tests/data/baseline (the committed regression metrics)."""
 
 from __future__ import annotations
 
