@@ -46,7 +46,7 @@ def test_patterns_catch_what_they_are_for():
         "design-document section": "see " + "SP" + "EC 2.4",
         "folder beside the checkout": "../" + "sha" + "red/bench/sweep.c",
         "ticket number": "(" + "is" + "sue 6 item 2)",
-        "machine path": "/" + "wo" + "rk/shared/x",
+        "machine path": "/" + "wo" + "rk/data/x",
     }
     for what, text in bad.items():
         assert PATTERNS[what].search(text), what
