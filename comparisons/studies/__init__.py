@@ -22,15 +22,18 @@ from ._bench_plots import (
 from ._bench_sections import (
     pareto_front,
 )
-from ._check import (
+from ._cases import (
     REGRESSION_SET,
     Case,
-    CheckReport,
-    CheckRow,
     case_metrics,
     default_baseline_path,
+)
+from ._check import (
+    CheckReport,
+    CheckRow,
     run_check,
     update_baseline,
+    with_tolerances,
 )
 from ._noise import (
     FLOORS,
@@ -78,12 +81,13 @@ __all__ = [
     "benchmark_module",
     "bench_figures",
     "pareto_front",
-    "REGRESSION_SET",
     "Case",
-    "CheckRow",
-    "CheckReport",
+    "REGRESSION_SET",
     "default_baseline_path",
     "case_metrics",
+    "CheckRow",
+    "CheckReport",
+    "with_tolerances",
     "run_check",
     "update_baseline",
     "SAFETY",

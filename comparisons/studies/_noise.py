@@ -146,7 +146,7 @@ def _with_chunks() -> None:
 
 def _worker(spec: dict) -> dict[str, float]:
     """Compute one case under one perturbation (run in a fresh process)."""
-    from ._check import Case, case_metrics
+    from ._cases import Case, case_metrics
 
     if spec.get("chunks"):
         _with_chunks()
