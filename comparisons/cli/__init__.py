@@ -33,6 +33,7 @@ __all__ = ["VERBS", "build_parser", "main"]
 
 #: The verbs, in the order ``--help`` lists them.
 VERBS = ("run", "scenes", "compare", "check", "report", "crack", "critical", "bench", "stress")
+VERBS += ("sweep",)
 
 PROG = "centroid-fe"
 
