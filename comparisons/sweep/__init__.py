@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from ._catalogue import (
+    SWEEPS_DIR,
+    shipped_sweeps,
+    sweep_file,
+)
 from ._execute import (
     SweepTerminated,
     batches_of,
@@ -72,6 +77,9 @@ from ._verbs import (
 )
 
 __all__ = [
+    "SWEEPS_DIR",
+    "sweep_file",
+    "shipped_sweeps",
     "SweepTerminated",
     "terminate_as_interrupt",
     "dask_client",

@@ -127,8 +127,13 @@ class SweepSpec:
 
 # ------------------------------------------------------------------ reading
 def load_sweep(path: str | Path) -> SweepSpec:
-    """Read and check a sweep file (not its points: see :func:`build_points`)."""
-    path = Path(path)
+    """Read and check a sweep file (not its points: see :func:`build_points`).
+
+    ``path`` is a file, or the name of a shipped sweep (:func:`shipped_sweeps`).
+    """
+    from ._catalogue import sweep_file
+
+    path = sweep_file(path)
     if path.is_dir():
         raise SweepError(path, "sweep", "is a directory, not a sweep file")
     try:
