@@ -66,7 +66,7 @@ def dask_client(
     scheduler: str | None = None,
     client: Any = None,
     env: dict[str, str] | None = None,
-    timeout: float = 20.0,
+    timeout: float | None = None,
 ) -> Iterator[Any]:
     """A ``distributed.Client`` for the sweep, closed (with its cluster) on exit.
 
@@ -80,8 +80,9 @@ def dask_client(
         Use this client as it is (and leave it open).
     env : dict, optional
         Extra environment of the local cluster's workers.
-    timeout : float
-        Seconds to wait for the scheduler.
+    timeout : float, optional
+        Seconds to wait for the scheduler (default: dask's
+        ``distributed.comm.timeouts.connect``, 30 s unless configured).
     """
     if client is not None:
         yield client
@@ -129,11 +130,11 @@ def _quiet_distributed() -> Iterator[None]:
         log.setLevel(previous)
 
 
-def _remote(scheduler: str, timeout: float) -> Iterator[Any]:
+def _remote(scheduler: str, timeout: float | None) -> Iterator[Any]:
     from distributed import Client
 
     try:
-        c = Client(scheduler, timeout=timeout)
+        c = Client(scheduler, **({} if timeout is None else {"timeout": timeout}))
     except (OSError, TimeoutError, ValueError) as e:
         raise UserError(f"--scheduler: cannot reach {scheduler} ({_first_line(e)})") from None
     try:

@@ -37,15 +37,17 @@ def single_threaded_env() -> None:
 def run_points(verb: str, points: list[PointTask], cache_root: str | None) -> list[dict[str, Any]]:
     """Run ``verb`` on each point; one result dict per point, in order.
 
-    ``cache_root`` is where the FE cache lives (the client's cache); a worker
-    whose own environment names a cache keeps its own. A point that fails is
-    returned with ``status = "error"`` and a one-line ``error``; the others go on.
+    ``cache_root`` is the FE cache of the client (``$CENTROID_FE_CACHE`` or
+    ``./.cache/centroid-fe`` as the client resolved it): one cache for the whole
+    sweep, so a remote worker needs that path on a shared file system. A point
+    that fails is returned with ``status = "error"`` and a one-line ``error``;
+    the others go on.
     """
     single_threaded_env()
     from ..engine import CACHE_ENV
 
     if cache_root is not None:
-        os.environ.setdefault(CACHE_ENV, cache_root)
+        os.environ[CACHE_ENV] = cache_root
     from ..scenes import parse_scene
     from ._verbs import execute_point
 
