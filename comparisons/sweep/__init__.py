@@ -28,6 +28,10 @@ from ._figures import (
     sweep_result,
     write_figures,
 )
+from ._overhead import (
+    OverheadMeasure,
+    measure_overhead,
+)
 from ._points import (
     Point,
     build_points,
@@ -97,6 +101,8 @@ __all__ = [
     "sweep_figure",
     "sweep_result",
     "write_figures",
+    "OverheadMeasure",
+    "measure_overhead",
     "Point",
     "set_key",
     "point_hash",

@@ -104,7 +104,7 @@ def dask_client(
             # local port rather than on the dashboard's 8787
             scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
             host="127.0.0.1",
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,  # e.g. a heartbeat racing the shutdown
             env={**THREAD_ENV, **(env or {})},
         )
         try:

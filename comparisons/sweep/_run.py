@@ -11,15 +11,18 @@ Order of work: the sweep file and every point are checked first (nothing is
 written if one is bad); then the previous table in ``DIR``, if any, is read and
 every point whose hash has a row with ``status = ok`` is skipped; the rest go
 to the cluster in batches. After each group of finished points their files are
-written and the table is replaced, so Ctrl-C or SIGTERM loses only the points
-still running.
+written and the table is replaced (see :mod:`comparisons.sweep._table`), so
+Ctrl-C or SIGTERM loses only the points still running.
 """
 
 from __future__ import annotations
 
 import logging
+import math
+import time
 import warnings
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +31,7 @@ from ..io import bytes_writer, check_output_dir, write_outputs
 from ..progress import progress
 from ..provenance import provenance
 from ._execute import batches_of, dask_client, run_batches, terminate_as_interrupt
+from ._figures import FIGURES_DIR
 from ._points import Point, build_points, cell_text
 from ._spec import SweepSpec, load_sweep
 from ._table import CSV_FILE, read_rows, summary_cell, write_table
@@ -148,15 +152,15 @@ def sweep(
     def table_rows() -> list[dict[str, str]]:
         return [rows[p.hash] for p in points if p.hash in rows]
 
+    table = _Throttled(lambda: write_table(folder, header, table_rows(), meta))
+
     def record(results: list[dict]) -> None:
+        _write_point_files(folder, [r for r in results if r["status"] == "ok" and r["files"]])
         for r in results:
             p = order[r["point"]]
-            if r["status"] == "ok" and r["files"]:
-                files = {name: bytes_writer(data) for name, data in r["files"].items()}
-                write_outputs(folder / POINTS_DIR / p.hash, files)
             cells = {k: summary_cell(r["columns"].get(k)) for k in summary}
             rows[p.hash] = _row(spec, p, {"status": r["status"], "error": r["error"], **cells})
-        write_table(folder, header, table_rows(), meta)
+        table.write()
         if bar is not None:
             bar(len(rows), len(points))
         if on_results is not None:
@@ -171,12 +175,15 @@ def sweep(
 
             cache = str(default_cache_dir().resolve())
             items = [(p.hash, p.document, str(spec.scene_source)) for p in todo]
-            with dask_client(workers=workers, scheduler=scheduler, client=client) as c:
-                tasks = run_batches(c, spec.verb, batches_of(items, batch), cache, record)
+            try:
+                with dask_client(workers=workers, scheduler=scheduler, client=client) as c:
+                    tasks = run_batches(c, spec.verb, batches_of(items, batch), cache, record)
+            finally:  # also on Ctrl-C / SIGTERM: every finished row reaches the table
+                table.flush()
         else:
-            write_table(folder, header, table_rows(), meta)
-    written: tuple[Path, ...] = ()
-    if figures:
+            table.write()
+    written: tuple[Path, ...] = ()  # (figures of an unchanged table are not redrawn)
+    if figures and (todo or not (folder / FIGURES_DIR).is_dir()):
         from ._figures import write_figures
 
         written = tuple(write_figures(folder))
@@ -191,6 +198,53 @@ def sweep(
         errors=errors,
         figures=written,
     )
+
+
+def _write_point_files(folder: Path, results: list[dict]) -> None:
+    """Each point's files into ``DIR/points/<point>/``, several points at once.
+
+    Every file is fsynced before its rename; a few threads overlap those waits
+    (they release the GIL), which is most of the client's time per point. All are
+    written before the table names the points.
+    """
+
+    def one(r: dict) -> None:
+        files = {name: bytes_writer(data) for name, data in r["files"].items()}
+        write_outputs(folder / POINTS_DIR / r["point"], files)
+
+    if len(results) <= 1:
+        for r in results:
+            one(r)
+        return
+    with ThreadPoolExecutor(max_workers=min(8, len(results))) as pool:
+        for f in [pool.submit(one, r) for r in results]:
+            f.result()
+
+
+class _Throttled:
+    """Rewrite the table after a group of finished points, unless the last rewrite was
+    so recent that rewriting would take more than a tenth of the time (large tables,
+    many tiny points); :meth:`flush` writes whatever is pending."""
+
+    def __init__(self, write: Callable[[], None]) -> None:
+        self._write = write
+        self._last = -math.inf
+        self._cost = 0.0
+        self.pending = False
+
+    def write(self) -> None:
+        self.pending = True
+        if time.perf_counter() - self._last >= 10 * self._cost:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.pending:
+            return
+        t0 = time.perf_counter()
+        self._write()
+        self._last = time.perf_counter()
+        self._cost = self._last - t0
+        self.pending = False
 
 
 def _row(spec: SweepSpec, p: Point, cells: dict[str, str]) -> dict[str, str]:

@@ -9,8 +9,10 @@ summaries, the verb, the sweep file and the figure labels, so a reader does not
 have to guess; the CSV alone is enough for ``csv`` or pandas.
 
 While a sweep runs, the CSV holds the finished rows only (still in grid order)
-and is replaced atomically after every batch of finished points, so an
-interrupted sweep keeps every finished row.
+and is replaced atomically after every group of finished points (at most as
+often as keeps the rewriting under a tenth of the time, for tables of many tiny
+points), and always at the end and on Ctrl-C or SIGTERM, so an interrupted
+sweep keeps every finished row.
 """
 
 from __future__ import annotations
