@@ -74,8 +74,14 @@ def _warm() -> None:
     execute_point("run", parse_scene(tomllib.loads(_TINY)))
 
 
-def measure_overhead(workers: int, points: int = 200, batch: int = 1) -> OverheadMeasure:
-    """Sweep ``points`` tiny points on a local cluster of ``workers`` processes (see module)."""
+def measure_overhead(
+    workers: int, points: int = 200, batch: int = 1, *, client=None
+) -> OverheadMeasure:
+    """Sweep ``points`` tiny points on a local cluster of ``workers`` processes (see module).
+
+    With ``client`` (a running cluster of ``workers`` workers) no cluster is started
+    and ``startup`` is the warm-up alone.
+    """
     from ..engine import default_cache_dir
     from ._execute import dask_client
     from ._run import prepare_sweep, sweep
@@ -96,16 +102,14 @@ def measure_overhead(workers: int, points: int = 200, batch: int = 1) -> Overhea
         run_points("run", items, str(default_cache_dir().resolve()))
         compute = time.perf_counter() - t0
         t0 = time.perf_counter()
-        with dask_client(workers=workers) as client:
-            client.run(_warm)
+        with dask_client(workers=workers, client=client) as c:
+            c.run(_warm)
             startup = time.perf_counter() - t0
             t0 = time.perf_counter()
-            client.gather(client.map(_noop, range(points), pure=False))
+            c.gather(c.map(_noop, range(points), pure=False))
             noop = (time.perf_counter() - t0) / points
             t0 = time.perf_counter()
-            out = sweep(
-                path, out=folder / "out", client=client, batch=batch, quiet=True, figures=False
-            )
+            out = sweep(path, out=folder / "out", client=c, batch=batch, quiet=True, figures=False)
             wall = time.perf_counter() - t0
     return OverheadMeasure(
         workers=workers,

@@ -325,3 +325,62 @@ def test_sigterm_stops_the_cluster_and_keeps_finished_rows(tmp_path):
     assert not list(out.rglob(".*.tmp"))
     gone, alive = psutil.wait_procs(children, timeout=30)
     assert not alive
+
+
+def test_crack_verb_columns_match_the_crack_command(tmp_path, client, capsys):
+    path = write_sweep(
+        tmp_path, 'verb = "crack"\n[[axes]]\nkey = "fracture.threshold"\nvalues = [1.05, 1.2]\n'
+    )
+    sweep(path, out=tmp_path / "o", client=client, quiet=True, figures=False)
+    for r in rows_of(tmp_path / "o"):
+        doc = parse_scene_doc(tmp_path, float(r["fracture.threshold"]), [0.05, 0.0])
+        scene = tmp_path / f"s{r['point']}.toml"
+        scene.write_text(_toml(doc))
+        assert (
+            main(
+                [
+                    "crack",
+                    str(scene),
+                    "--out",
+                    str(tmp_path / r["point"]),
+                    "--quiet",
+                    "--no-griffith",
+                ]
+            )
+            == 0
+        )
+        want = json.loads((tmp_path / r["point"] / "crack.json").read_text())
+        assert int(r["broken"]) == want["broken"] and int(r["t"]) == want["t"]
+        assert float(r["crack_length"]) == want["crack_length"]
+        assert r["split"] == ("true" if want["split"] else "false")
+        assert r["plateau.t_open"] == (
+            "" if want["plateau"]["t_open"] is None else str(want["plateau"]["t_open"])
+        )
+        got = json.loads((tmp_path / "o" / "points" / r["point"] / "crack.json").read_text())
+        assert got["broken_by_load"] == want["broken_by_load"]
+
+
+def _toml(doc: dict) -> str:
+    """The small subset of TOML the strip scene needs (tables, arrays, inline motion)."""
+    lines = [f'name = "{doc["name"]}"']
+    for table in ("lattice", "fracture", "run"):
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {json.dumps(v)}" for k, v in doc[table].items()]
+    for g in doc["leaders"]:
+        lines.append("[[leaders]]")
+        for k, v in g.items():
+            if isinstance(v, dict):
+                inner = ", ".join(f"{a} = {json.dumps(b)}" for a, b in v.items())
+                lines.append(f"{k} = {{ {inner} }}")
+            else:
+                lines.append(f"{k} = {json.dumps(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def test_overhead_measurement_counts_tasks(client):
+    from comparisons.sweep import measure_overhead
+
+    m = measure_overhead(1, points=6, batch=3, client=client)
+    assert (m.points, m.tasks) == (6, 2)
+    assert m.wall > 0 and m.points_per_second == pytest.approx(6 / m.wall)
+    assert m.compute_per_point > 0 and m.noop_per_task > 0
