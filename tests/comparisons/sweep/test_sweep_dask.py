@@ -165,16 +165,36 @@ def test_report_reader_gives_table_and_figure(tmp_path, client):
     assert (tmp_path / "o" / "figures" / "lines.pdf").is_file()
 
 
-def test_local_cluster_is_single_threaded_and_the_cli_runs_on_it(tmp_path, capsys):
+def test_local_cluster_is_single_threaded_on_localhost():
     with dask_client(workers=1) as c:
         assert list(c.nthreads().values()) == [1]
         envs = c.run(lambda: {k: os.environ.get(k) for k in THREAD_ENV})
         assert all(e == THREAD_ENV for e in envs.values())
         assert all(w["host"] == "127.0.0.1" for w in c.scheduler_info()["workers"].values())
+
+
+def test_cli_sweeps_and_resumes(tmp_path, capsys, monkeypatch, client):
+    import contextlib
+
+    import comparisons.sweep._run as run_module
+
+    asked = []
+
+    @contextlib.contextmanager
+    def fixture_cluster(**kwargs):  # the CLI's cluster options arrive here
+        asked.append(kwargs)
+        yield client
+
+    monkeypatch.setattr(run_module, "dask_client", fixture_cluster)
     path = write_sweep(tmp_path, '[[axes]]\nkey = "leaders.1.motion.until"\nvalues = [5, 10]\n')
-    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
-    assert "2 points: 0 already done, 2 run in 2 tasks" in capsys.readouterr().out
+    argv = ["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "3", "--batch", "2"]
+    assert main(argv) == 0
+    assert "2 points: 0 already done, 2 run in 1 tasks" in capsys.readouterr().out
+    assert asked == [{"workers": 3, "scheduler": None, "client": None}]
     assert [r["status"] for r in rows_of(tmp_path / "o")] == ["ok", "ok"]
+    assert main(argv) == 0
+    assert "2 points: 2 already done, 0 run in 0 tasks" in capsys.readouterr().out
+    assert len(asked) == 1  # nothing to run: no cluster started
 
 
 def test_fe_cache_is_shared_by_the_workers(tmp_path, monkeypatch, client):
