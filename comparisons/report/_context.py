@@ -46,6 +46,7 @@ EXTENSION_MODULES: tuple[str, ...] = (
     "comparisons.report._fig9_12",
     "comparisons.report._fracture",
     "comparisons.report._appendix",
+    "comparisons.report._studies",
     "comparisons.report._performance",
 )
 

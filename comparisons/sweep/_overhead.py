@@ -82,7 +82,7 @@ def measure_overhead(
     With ``client`` (a running cluster of ``workers`` workers) no cluster is started
     and ``startup`` is the warm-up alone.
     """
-    from ..engine import default_cache_dir
+    from ..engine import cache_root
     from ._execute import dask_client
     from ._run import prepare_sweep, sweep
     from ._task import run_points
@@ -99,7 +99,7 @@ def measure_overhead(
         items = [(p.hash, p.document, str(spec.scene_source)) for p in pts]
         _warm()
         t0 = time.perf_counter()
-        run_points("run", items, str(default_cache_dir().resolve()))
+        run_points("run", items, str(cache_root().resolve()))
         compute = time.perf_counter() - t0
         t0 = time.perf_counter()
         with dask_client(workers=workers, client=client) as c:

@@ -171,9 +171,9 @@ def sweep(
         if bar is not None:
             bar(len(rows), len(points))
         if todo:
-            from ..engine import default_cache_dir
+            from ..engine import cache_root
 
-            cache = str(default_cache_dir().resolve())
+            cache = str(cache_root().resolve())
             items = [(p.hash, p.document, str(spec.scene_source)) for p in todo]
             try:
                 with dask_client(workers=workers, scheduler=scheduler, client=client) as c:

@@ -1,0 +1,84 @@
+"""Report section: parameter studies run as sweeps (``centroid-fe sweep``).
+
+Three studies, each a shipped sweep file: the stable/split phase diagram of the
+Fig 14/15 load over ``s_f`` and the stop time, the plateau length of the Fig 18
+notch against ``s_c - s_f``, and the shape error against the lattice size for
+FNI and SNI. The section shows the full-size table when its own verb left it
+under ``reports/sweeps/<name>/`` (with its date); otherwise the small version
+of the grid, run by the report into its cache folder (a sweep resumes, so a
+second build costs nothing), and it names the command for the full one. The
+tiny (CI) report runs no sweep: it shows what exists and names the commands.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+from pathlib import Path
+
+from ._context import Figure, ReportContext, Section, Table, register_section
+
+__all__ = ["STUDIES", "parameter_studies", "study_folder"]
+
+#: (sweep name, caption, column drawn, what the figure shows)
+STUDIES = (
+    ("fig14-phase", "split", "Fig 14/15 load: split (filled) or stable over s_f and stop time"),
+    ("fig18-plateau", "plateau", "Fig 18 notch: plateau length against s_c - s_f"),
+    ("fig8-size-fni", "homogenized.rms", "FNI vs homogenized: rms/U against the lattice size"),
+    ("fig8-size-sni", "homogenized.rms", "SNI vs homogenized: rms/U against the lattice size"),
+)
+
+SWEEPS = Path("reports/sweeps")
+
+
+def study_folder(ctx: ReportContext, name: str) -> tuple[Path | None, str]:
+    """The folder to read for study ``name`` and how it came to be there."""
+    from ..sweep import sweep, sweep_file
+
+    full = SWEEPS / name
+    if (full / "sweep.csv").is_file():
+        when = _dt.datetime.fromtimestamp((full / "sweep.csv").stat().st_mtime)
+        return full, f"full grid, run {when:%Y-%m-%d %H:%M} (`centroid-fe sweep {name}`)"
+    if ctx.config.tiny:
+        return None, f"not run: `centroid-fe sweep {name}` fills it"
+    small = ctx.cache_dir / "sweeps" / f"{name}-small"
+    ctx.status(f"{name}-small: sweep")
+    sweep(sweep_file(f"{name}-small"), out=small, workers=2, quiet=True, figures=False)
+    return small, f"small grid run by the report; the full one: `centroid-fe sweep {name}`"
+
+
+@register_section(300, "Parameter studies: phase diagram, plateau growth, size convergence")
+def parameter_studies(ctx: ReportContext) -> Section:
+    from ..sweep import sweep_result
+
+    figures, rows = [], []
+    for name, column, caption in STUDIES:
+        folder, how = study_folder(ctx, name)
+        if folder is None:
+            rows.append([name, "-", "-", how])
+            continue
+        res = sweep_result(folder, column if column in _columns(folder) else None)
+        ok = sum(1 for r in res.table.rows if r.get("status") == "ok")
+        rows.append([name, len(res.table.rows), ok, how])
+        figures.append(Figure(res.figure, f"{caption} ({how})."))
+    return Section(
+        title="",
+        claim=(
+            "Where the crack stops stabilising as s_f falls and how that boundary moves with "
+            "the stop time; how the almost-steady plateau grows as s_f approaches its critical "
+            "value; how the shape error falls with the lattice size for each neighbourhood."
+        ),
+        figures=figures,
+        tables=[Table("Sweeps", ["study", "points", "ok", "source"], rows)],
+        verdict=None,
+        verdict_text=(
+            "These studies map parameter families; they carry no verdict of their own. The "
+            "phase boundary is checked against the bisected critical threshold in the Fig 14/15 "
+            "section."
+        ),
+    )
+
+
+def _columns(folder: Path) -> set[str]:
+    from ..sweep import read_sweep
+
+    return set(read_sweep(folder).header)
