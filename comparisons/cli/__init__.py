@@ -47,6 +47,7 @@ VERBS = (
     "scenes",
     "compare",
     "identify",
+    "sweep",
     "check",
     "report",
     "crack",
