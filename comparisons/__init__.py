@@ -2,7 +2,8 @@
 
 The names below are what a script or a notebook needs; the wings
 (:mod:`comparisons.scenes`, :mod:`comparisons.engine`, :mod:`comparisons.identify`,
-:mod:`comparisons.figures`, :mod:`comparisons.export`) hold the rest::
+:mod:`comparisons.sweep`, :mod:`comparisons.figures`, :mod:`comparisons.export`) hold
+the rest::
 
     import comparisons as cf
 
@@ -41,6 +42,10 @@ _HOME = {
     "Comparison": "engine",
     "continuum_setup": "engine",
     "fit_stretched_exponential": "engine",
+    # parameter sweeps on dask.distributed
+    "sweep": "sweep",
+    "load_sweep": "sweep",
+    "read_sweep": "sweep",
     # which continuum is the lattice
     "identify": "identify",
     "write_identification": "identify",
@@ -68,7 +73,8 @@ _HOME = {
 
 __all__ = sorted(_HOME)
 
-#: public names that are also the name of a wing (``identify``): the name means the function
+#: public names that are also the name of a wing (``identify``, ``sweep``): the name means
+#: the function
 _SHADOWED = frozenset(n for n, home in _HOME.items() if n == home)
 
 

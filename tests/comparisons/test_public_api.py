@@ -15,7 +15,7 @@ import continuum
 import discrete
 from comparisons.engine import continuum_setup
 
-WINGS = ("scenes", "engine", "identify", "figures", "export", "errors", "provenance")
+WINGS = ("scenes", "engine", "identify", "sweep", "figures", "export", "errors", "provenance")
 
 
 def _python(code: str) -> str:
@@ -64,15 +64,19 @@ def test_unknown_name_is_an_attribute_error():
         comparisons.nonesuch  # noqa: B018
 
 
-def test_identify_is_the_function_even_after_its_wing_is_imported():
+@pytest.mark.parametrize("name", ["identify", "sweep"])
+def test_a_function_named_as_its_wing_stays_the_function(name):
     code = (
-        "import comparisons.identify._fit\n"  # binds the wing first, as the CLI does
+        f"import comparisons.{name}\n"  # binds the wing first, as the CLI does
         "import comparisons\n"
-        "from comparisons.identify import fit\n"
-        "print(callable(comparisons.identify), type(comparisons.identify).__name__, "
-        "fit.__module__)"
+        f"from comparisons.{name} import __all__ as names\n"
+        f"print(callable(comparisons.{name}), type(comparisons.{name}).__name__, "
+        f"comparisons.{name}.__module__, len(names) > 1)"
     )
-    assert _python(code) == "True function comparisons.identify._fit"
+    assert (
+        _python(code)
+        == f"True function comparisons.{name}._{'output' if name == 'identify' else 'run'} True"
+    )
 
 
 # ------------------------------------------------------------------ reprs
