@@ -73,16 +73,42 @@ _HOME = {
 
 __all__ = sorted(_HOME)
 
-#: public names that are also the name of a wing (``identify``, ``sweep``): the name means
-#: the function
-_SHADOWED = frozenset(n for n, home in _HOME.items() if n == home)
+#: public functions named like their wing (``identify``, ``sweep``): the wing is callable
+_CALLABLE_WINGS = frozenset(n for n, home in _HOME.items() if n == home)
+
+
+class _CallableWing(types.ModuleType):
+    """A wing that can be called as the function it is named after.
+
+    ``comparisons.identify`` is the wing ``comparisons.identify`` (so ``import
+    comparisons.identify._fit as m`` and ``from comparisons.identify import fit``
+    work as always) and ``comparisons.identify(scene, ...)`` calls the function
+    ``comparisons.identify.identify``: one object whether or not the wing was
+    imported before.
+    """
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return getattr(self, self.__name__.rsplit(".", 1)[1])(*args, **kwargs)
+
+    @property
+    def __signature__(self) -> Any:
+        import inspect
+
+        return inspect.signature(getattr(self, self.__name__.rsplit(".", 1)[1]))
+
+
+def _make_callable(module: types.ModuleType) -> types.ModuleType:
+    if type(module) is types.ModuleType:
+        module.__class__ = _CallableWing
+    return module
 
 
 def __getattr__(name: str) -> Any:
     home = _HOME.get(name)
     if home is None:
         raise AttributeError(f"module 'comparisons' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{home}", __name__), name)
+    wing = importlib.import_module(f".{home}", __name__)
+    value = _make_callable(wing) if name in _CALLABLE_WINGS else getattr(wing, name)
     globals()[name] = value  # later look-ups skip this function
     return value
 
@@ -92,22 +118,16 @@ def __dir__() -> list[str]:
 
 
 class _Package(types.ModuleType):
-    """This package, keeping a public function whose wing has the same name.
+    """This package: a wing named like a public function becomes callable when it is bound.
 
-    Importing a submodule binds it as an attribute of its package, so the first
-    ``import comparisons.identify`` (by the CLI, say) would replace the public
-    function ``comparisons.identify`` with the wing. That binding is skipped for
-    the names in :data:`_SHADOWED`; the wing itself stays importable
-    (``from comparisons.identify import fit``).
+    Importing a submodule binds it as an attribute of its package; for the
+    names in :data:`_CALLABLE_WINGS` the wing is made callable at that moment,
+    so ``comparisons.identify(...)`` works however the wing was first imported.
     """
 
     def __setattr__(self, name: str, value: Any) -> None:
-        if (
-            name in _SHADOWED
-            and isinstance(value, types.ModuleType)
-            and value.__name__ == f"{__name__}.{name}"
-        ):
-            return
+        if name in _CALLABLE_WINGS and isinstance(value, types.ModuleType):
+            _make_callable(value)
         super().__setattr__(name, value)
 
 

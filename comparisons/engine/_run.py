@@ -104,30 +104,18 @@ class RunOutcome:
     def figure(self):
         """The deformed lattice at the final time: broken bonds in red, leaders on top.
 
-        A :class:`matplotlib.figure.Figure` (1D chains drawn along a line);
+        A :class:`matplotlib.figure.Figure` (a chain is drawn along a line);
         matplotlib is imported here only.
         """
-        from ..figures import snapshots_figure
+        from ._display import run_figure
 
-        lat = self.scene.model.lattice  # scenes are 1D or 2D
-        lead = self.leader_positions()
-        if lat.dim == 1:
-            lead = np.column_stack([lead, np.zeros(len(lead))])
-        return snapshots_figure(
-            self.positions[None],
-            [max(self.t, 0)],
-            broken=self.broken if lat.dim == 2 else None,
-            broken_step=self.broken_step,
-            leaders=[lead],
-            suptitle=f"{self.scene.name} ({self.method})",
-        )
+        return run_figure(self)
 
     def _repr_png_(self) -> bytes:
         """Jupyter's rich display: :meth:`figure` as a PNG."""
-        from ..figures import figure_style, png_bytes
+        from ._display import run_png
 
-        with figure_style():
-            return png_bytes(self.figure())
+        return run_png(self)
 
 
 def with_steps(scene: Scene, steps: int) -> Scene:

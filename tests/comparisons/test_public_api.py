@@ -49,7 +49,10 @@ def test_a_discrete_run_through_the_api_loads_no_fe_or_plotting():
 def test_every_public_name_is_its_wings_object(name):
     value = getattr(comparisons, name)
     home = importlib.import_module(f"comparisons.{comparisons._HOME[name]}")
-    assert value is getattr(home, name)
+    if name == comparisons._HOME[name]:  # identify, sweep: the wing itself, callable
+        assert value is home and callable(value)
+    else:
+        assert value is getattr(home, name)
     assert name in dir(comparisons)
 
 
@@ -65,18 +68,29 @@ def test_unknown_name_is_an_attribute_error():
 
 
 @pytest.mark.parametrize("name", ["identify", "sweep"])
-def test_a_function_named_as_its_wing_stays_the_function(name):
+def test_a_wing_named_like_its_function_is_that_function_too(name):
     code = (
-        f"import comparisons.{name}\n"  # binds the wing first, as the CLI does
-        "import comparisons\n"
-        f"from comparisons.{name} import __all__ as names\n"
-        f"print(callable(comparisons.{name}), type(comparisons.{name}).__name__, "
-        f"comparisons.{name}.__module__, len(names) > 1)"
+        f"import comparisons.{name}._{'fit' if name == 'identify' else 'run'} as m\n"
+        "import inspect, comparisons\n"  # the wing was bound first, as the CLI does it
+        f"from comparisons.{name} import {name} as f\n"
+        f"w = comparisons.{name}\n"
+        "print(w.__name__, callable(w), inspect.signature(w) == inspect.signature(f), "
+        "m.__name__)"
     )
-    assert (
-        _python(code)
-        == f"True function comparisons.{name}._{'output' if name == 'identify' else 'run'} True"
+    sub = "_fit" if name == "identify" else "_run"
+    assert _python(code) == f"comparisons.{name} True True comparisons.{name}.{sub}"
+
+
+def test_calling_the_identify_wing_calls_identify(monkeypatch):
+    import comparisons.identify._output as out
+
+    seen = []
+    monkeypatch.setattr(
+        comparisons.identify, "identify", lambda *a, **k: seen.append((a, k)) or "fitted"
     )
+    assert comparisons.identify("scene", "cauchy", ["poisson"], tolerance=1e-2) == "fitted"
+    assert seen == [(("scene", "cauchy", ["poisson"]), {"tolerance": 1e-2})]
+    assert out.identify is not comparisons.identify.identify  # the patch was on the wing only
 
 
 # ------------------------------------------------------------------ reprs
@@ -143,6 +157,24 @@ def test_figure_marks_the_true_leaders():
     idx = [k for g in out.scene.model.leaders for k in g.indices if lat.is_true(k)]
     assert len(lead) == len(idx) > 0
     np.testing.assert_array_equal(lead[0], out.positions[tuple(idx[0])])
+
+
+def test_figure_draws_the_intact_and_the_broken_bonds():
+    out = comparisons.run_scene(
+        comparisons.with_steps(comparisons.load_scene("fig14-crack-stable"), 300)
+    )
+    ax = out.figure().axes[0]
+    intact, broken = (c for c in ax.collections if c.__class__.__name__ == "LineCollection")
+    nx, ny = out.scene.model.lattice.shape
+    orthogonal = sum(1 for k, q in out.broken.tolist() if np.abs(np.subtract(k, q)).sum() == 1)
+    assert len(broken.get_segments()) == len(out.broken) > 0
+    assert len(intact.get_segments()) == (nx - 1) * ny + nx * (ny - 1) - orthogonal
+    k, q = out.broken[0]
+    np.testing.assert_allclose(
+        broken.get_segments()[0], [out.positions[tuple(k)], out.positions[tuple(q)]]
+    )
+    dots = [c for c in ax.collections if c.__class__.__name__ == "PathCollection"]
+    np.testing.assert_allclose(dots[-1].get_offsets(), out.leader_positions())
 
 
 def test_png_of_a_chain():
