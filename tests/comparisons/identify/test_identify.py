@@ -131,8 +131,12 @@ def test_flat_parameter_and_optimum_at_a_bound_are_reported():
 def test_degenerate_pair_is_reported():
     from comparisons.identify import fit
 
-    # only the sum of the two matters: each alone moves rms, together they compensate
-    ident = fit(Analytic(["poisson", "patch"], lambda x: [0.01, x[0] + x[1] - 0.5]), level=0)
+    # only poisson - (patch - 0.5) / 2 matters: patch alone moves rms, but over its whole
+    # range a re-optimised poisson cancels it
+    def r(x):
+        return [0.01, x[0] - 0.5 * (x[1] - 0.5)]
+
+    ident = fit(Analytic(["poisson", "patch"], r), level=0)
     assert any("degenerate" in n for n in ident.notes), ident.notes
 
 
