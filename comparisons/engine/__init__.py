@@ -12,7 +12,6 @@ from ._cache import (
     solve_key,
 )
 from ._compare import (
-    LEVEL_CAP,
     MAX_LEVEL,
     RADIUS,
     START_LEVEL,
@@ -28,7 +27,6 @@ from ._discrete import (
     run_discrete,
 )
 from ._fe import (
-    MODELS,
     fe_values,
     solve_model,
 )
@@ -104,7 +102,6 @@ __all__ = [
     "solve_key",
     "RADIUS",
     "MAX_LEVEL",
-    "LEVEL_CAP",
     "START_LEVEL",
     "Comparison",
     "compare_scene",
@@ -114,7 +111,6 @@ __all__ = [
     "DiscreteState",
     "run_discrete",
     "discrete_metrics",
-    "MODELS",
     "solve_model",
     "fe_values",
     "GriffithError",

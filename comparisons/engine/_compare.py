@@ -6,10 +6,12 @@
    equilibrium when the model allows it, else the scene stepped as its
    ``[run]`` table says, with a warning when that is not at equilibrium.
 2. **Continuum problems** from the same leaders (:mod:`comparisons.engine._mapping`).
-3. **FE solutions** per model on a refinement sequence: levels ``L`` and
-   ``L + 1`` are solved and ``L`` is raised until the displacement at the
-   lattice nodes changes by at most ``tolerance * U`` between them (or the
-   fixed ``refine`` level of the scene is used). Reported numbers come from
+3. **FE solutions** per model, each looked up in the continuum registry
+   (:func:`continuum.get_model`), on a refinement sequence
+   (:func:`continuum.refine_pair`): levels ``L`` and ``L + 1`` are solved and
+   ``L`` is raised until the displacement at the lattice nodes changes by at
+   most ``tolerance * U`` between them (or the fixed ``refine`` level of the
+   scene is used), up to the model's finest level. Reported numbers come from
    the finer level; the error estimate of *every* metric is
    ``|metric(L) - metric(L + 1)|``. Solutions are cached on disk
    (:mod:`comparisons.engine._fe`).
@@ -32,17 +34,18 @@ nodes). The files of a comparison are written by :mod:`comparisons.engine._outpu
 from __future__ import annotations
 
 import time as _time
-import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from continuum import ContinuumError, ModelEntry, get_model, refine_pair
+
 from ..provenance import provenance
 from . import _metrics as M
 from ._cache import FECache, FEValues
 from ._discrete import DiscreteState, check_equilibrium, discrete_metrics, run_discrete
-from ._fe import MODELS, fe_values
+from ._fe import fe_values
 from ._mapping import ComparisonError, ContinuumSetup, continuum_setup
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -51,7 +54,6 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "RADIUS",
     "MAX_LEVEL",
-    "LEVEL_CAP",
     "START_LEVEL",
     "Comparison",
     "compare_scene",
@@ -62,13 +64,11 @@ __all__ = [
 #: three lattice steps take in the pulled vertex's neighbours on both adjacent sides, where
 #: the paper's Fig. 5 shows the loss of convexity, and stay clear of the opposite corner.
 RADIUS = 3.0
-#: Coarsest mesh level tried when refining to a tolerance, and the finest allowed.
+#: Coarsest mesh level tried when refining to a tolerance, and the finest allowed
+#: for a model that names no finest level of its own (its ``max_level`` in the
+#: registry: 2 for the Argyris element of the second-gradient model).
 START_LEVEL = 0
 MAX_LEVEL = 6
-#: Per-model cap on the mesh level (memory and time): the Argyris system at level 2
-#: of a 12 x 12 scene has ~1.3e5 DOFs and a ~1 GB LU factor; level 3 does not fit a
-#: small machine.
-LEVEL_CAP = {"cauchy": MAX_LEVEL, "homogenized": MAX_LEVEL, "second_gradient": 2}
 
 
 # ------------------------------------------------------------------ metrics
@@ -219,44 +219,18 @@ class Comparison:
         return out
 
 
-def _levels(
-    model: str, setup, probes, spec, tolerance: float | None, cache, max_level: int
-) -> tuple[FEValues, FEValues, dict]:
-    kw = {"degree": int(getattr(spec, "degree", 2)), "force_point": bool(spec.force_point)}
-    U = setup.scale
-    refine = getattr(spec, "refine", None)
-    if tolerance is None and refine is not None:
-        coarse = fe_values(model, setup, probes, level=int(refine), cache=cache, **kw)
-        fine = fe_values(model, setup, probes, level=int(refine) + 1, cache=cache, **kw)
-        est = float(np.max(np.linalg.norm(fine.values - coarse.values, axis=1))) / U
-        return (
-            fine,
-            coarse,
-            {"tolerance": None, "refine": int(refine), "error_estimate": est, "converged": None},
-        )
-    tol = float(tolerance if tolerance is not None else (spec.tolerance or 1e-3))
-    level = START_LEVEL
-    coarse = fe_values(model, setup, probes, level=level, cache=cache, **kw)
-    while True:
-        fine = fe_values(model, setup, probes, level=level + 1, cache=cache, **kw)
-        est = float(np.max(np.linalg.norm(fine.values - coarse.values, axis=1))) / U
-        if est <= tol or level + 1 >= max_level:
-            break
-        level += 1
-        coarse = fine
-    converged = est <= tol
-    if not converged:
-        warnings.warn(
-            f"{model}: FE error estimate {est:.3g} U at level {level + 1} is above the "
-            f"tolerance {tol:g} (max level {max_level} reached)",
-            UserWarning,
-            stacklevel=4,
-        )
-    return (
-        fine,
-        coarse,
-        {"tolerance": tol, "refine": None, "error_estimate": est, "converged": converged},
-    )
+def _plan(spec, tolerance: float | None) -> dict[str, Any]:
+    """The refinement asked for: a tolerance (the argument's, else the scene's) or a level."""
+    if tolerance is None and spec.refine is not None:
+        return {"level": spec.refine}
+    return {"tolerance": tolerance if tolerance is not None else spec.tolerance}
+
+
+def _entries(names: tuple[str, ...], source: str) -> dict[str, ModelEntry]:
+    try:
+        return {name: get_model(name) for name in names}
+    except ContinuumError as e:
+        raise ComparisonError.from_continuum(e, file=source) from None
 
 
 def compare_scene(
@@ -298,10 +272,9 @@ def compare_scene(
         raise ComparisonError(
             f"{scene.name}: the scene has no [continuum] table; add one (models = [...]) to compare"
         )
+    source = str(scene.source) if scene.source is not None else scene.name
     names = tuple(models) if models else tuple(spec.models)
-    bad = [m for m in names if m not in MODELS]
-    if bad:
-        raise ComparisonError(f"unknown continuum models {bad}; pick from {list(MODELS)}")
+    entries = _entries(names, source)
     if cache is True:
         cache = FECache()
     elif cache is False:
@@ -313,7 +286,12 @@ def compare_scene(
 
     state = run_discrete(scene)
     timings["discrete"] = state.seconds
-    setup = continuum_setup(scene.model, spec, time=state.time if state.method == "step" else None)
+    try:
+        setup = continuum_setup(
+            scene.model, spec, time=state.time if state.method == "step" else None
+        )
+    except ContinuumError as e:
+        raise ComparisonError.from_continuum(e, "continuum problem", file=source) from e
     U, a = setup.scale, lat.spacing
     check_equilibrium(state, U, scene.name)
 
@@ -339,11 +317,33 @@ def compare_scene(
     disc["residual"] = state.residual / U
     disc["dee"] = float(disc["dee"])
 
+    kw = {"degree": spec.degree, "force_point": spec.force_point}
+    plan = _plan(spec, tolerance)
     u_models, fe, fe_coarse, per_model = {}, {}, {}, {}
-    for name in names:
+    for name, entry in entries.items():
         t0 = _time.perf_counter()
-        cap = min(max_level, LEVEL_CAP.get(name, max_level))
-        fine, coarse, info = _levels(name, setup, probes, spec, tolerance, cache, cap)
+        try:
+            out = refine_pair(
+                lambda L, name=name: fe_values(
+                    name, setup, probes, level=L, cache=cache, source=source, **kw
+                ),
+                values=lambda fv: fv.values,
+                scale=setup.scale,
+                min_level=START_LEVEL,
+                max_level=min(max_level, entry.max_level or MAX_LEVEL),
+                size=lambda L, entry=entry: entry.size(setup.problem, L, **kw),
+                label=name,
+                **plan,
+            )
+        except ContinuumError as e:
+            raise ComparisonError.from_continuum(e, name, file=source) from e
+        fine, coarse = out.fine, out.coarse
+        info = {
+            "tolerance": out.tolerance,
+            "refine": out.refine,
+            "error_estimate": out.error_estimate,
+            "converged": out.converged,
+        }
         m_fine = _model_metrics(u_disc, disc_poly, fine.values, geo, U)
         m_coarse = _model_metrics(u_disc, disc_poly, coarse.values, geo, U)
         m_fine["error"] = _difference(m_fine, m_coarse)

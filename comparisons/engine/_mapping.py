@@ -30,7 +30,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from continuum.problem import EdgeLoad, Material, PatchLoad, PointLoad, Problem, Rectangle
+from continuum.problem import (
+    ContinuumError,
+    EdgeLoad,
+    Material,
+    PatchLoad,
+    PointLoad,
+    Problem,
+    Rectangle,
+)
 from discrete import prescribed_at
 
 from ..errors import UserError
@@ -53,7 +61,35 @@ _SIDE_OF_AXIS = {(0, 0): "left", (0, 1): "right", (1, 0): "bottom", (1, 1): "top
 
 
 class ComparisonError(UserError):
-    """A scene cannot be compared with a continuum (or a comparison failed)."""
+    """A scene cannot be compared with a continuum (or a comparison failed).
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what would be right.
+    file : str, optional
+        The scene file (or name) it is about.
+    key : str, optional
+        The scene setting to change, e.g. ``continuum.patch``.
+
+    The message is one line: ``"<file>: <key>: <message>"`` with the parts given.
+    """
+
+    def __init__(self, message: str, *, file: str | None = None, key: str | None = None) -> None:
+        self.file = file
+        self.key = key
+        self.problem = " ".join(str(message).split())
+        super().__init__(": ".join([*(p for p in (file, key) if p), self.problem]))
+
+    @classmethod
+    def from_continuum(
+        cls, err: ContinuumError, what: str = "", *, file: str | None = None
+    ) -> ComparisonError:
+        """The comparison's error for an ill-posed continuum problem, keyed as ``err`` is.
+
+        ``what`` (a model, ``"cauchy at mesh level 2"``) opens the message.
+        """
+        return cls(f"{what}: {err}" if what else str(err), file=file, key=err.key)
 
 
 @dataclass(frozen=True)

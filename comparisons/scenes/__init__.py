@@ -12,7 +12,6 @@ from ._load import (
     parse_scene,
 )
 from ._spec import (
-    CONTINUUM_MODELS,
     RECORDS,
     SCENE_KEYS,
     ContinuumSpec,
@@ -34,6 +33,5 @@ __all__ = [
     "ContinuumSpec",
     "Scene",
     "RECORDS",
-    "CONTINUUM_MODELS",
     "SCENE_KEYS",
 ]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from continuum import get_model, model_names
 from discrete.lattice import Lattice
 
 from . import _bounds
@@ -12,7 +13,6 @@ from ._reader import Reader
 from ._spec import (
     _CONTINUUM_KEYS,
     _RUN_KEYS,
-    CONTINUUM_MODELS,
     DOMAINS,
     LOADS,
     METHODS,
@@ -186,27 +186,12 @@ class RunTables(Reader):
             self.fail(
                 "continuum", "the FE problems need prescribed leaders (loads); there are none"
             )
-        if "models" not in t:
-            self.fail("continuum.models", f"missing; pick from {list(CONTINUUM_MODELS)}")
-        models = self.array(t["models"], "continuum.models")
-        if not models:
-            self.fail("continuum.models", f"is empty; pick from {list(CONTINUUM_MODELS)}")
-        ms: list[str] = []
-        for i, m in enumerate(models):
-            m = self.string(m, f"continuum.models[{i}]", CONTINUUM_MODELS)
-            if m in ms:
-                self.fail(f"continuum.models[{i}]", f"{m!r} listed twice")
-            ms.append(m)
+        ms = self.models(t)
         domain = self.string(t.get("domain", "cells"), "continuum.domain", DOMAINS)
         load = self.string(t.get("load", "patch"), "continuum.load", LOADS)
         force_point = self.boolean(t.get("force_point", False), "continuum.force_point")
-        local = [m for m in ms if m != "second_gradient"]
-        if load == "point" and local and not force_point:
-            self.fail(
-                "continuum.load",
-                f"a point displacement has no mesh limit for {local} (only second_gradient is "
-                "well posed); use load = 'patch', or force_point = true for a refinement study",
-            )
+        if load == "point":
+            self.point_load(ms, force_point)
         patch = self.number(t.get("patch", 0.5), "continuum.patch", minimum=0.0)
         young = self.number(t.get("young", 1.0), "continuum.young", positive=True)
         poisson = self.number(t.get("poisson", 0.0), "continuum.poisson")
@@ -253,6 +238,47 @@ class RunTables(Reader):
             mindlin=mindlin,
             force_point=force_point,
         )
+
+    def models(self, t: dict) -> list[str]:
+        """The ``models`` list, each a name registered with :func:`continuum.register_model`.
+
+        The registry is read now, so a model registered before the scene is
+        parsed is accepted like the built-in ones.
+        """
+        names = model_names()
+        if "models" not in t:
+            self.fail("continuum.models", f"missing; pick from {list(names)}")
+        models = self.array(t["models"], "continuum.models")
+        if not models:
+            self.fail("continuum.models", f"is empty; pick from {list(names)}")
+        ms: list[str] = []
+        for i, m in enumerate(models):
+            m = self.string(m, f"continuum.models[{i}]", names)
+            if m in ms:
+                self.fail(f"continuum.models[{i}]", f"{m!r} listed twice")
+            ms.append(m)
+        return ms
+
+    def point_load(self, models: list[str], force_point: bool) -> None:
+        """Refuse ``load = "point"`` for a model that has no mesh limit for it."""
+        entries = [get_model(m) for m in models]
+        local = [e.name for e in entries if "point" not in e.loads]
+        if not local:
+            return
+        if not force_point:
+            takers = [n for n in model_names() if "point" in get_model(n).loads]
+            self.fail(
+                "continuum.load",
+                f"a point displacement has no mesh limit for {local} (of the registered models "
+                f"only {takers} take one); use load = 'patch', or force_point = true for a "
+                "refinement study",
+            )
+        stuck = [e.name for e in entries if e.name in local and "force_point" not in e.keywords]
+        if stuck:
+            self.fail(
+                "continuum.force_point",
+                f"{stuck} cannot prescribe a point displacement at one node; use load = 'patch'",
+            )
 
     def fe_memory(self, models: list[str], degree: int, refine: int) -> None:
         """Refuse a fixed level whose FE systems cannot fit (the level above is solved too)."""

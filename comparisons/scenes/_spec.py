@@ -25,13 +25,11 @@ __all__ = [
     "ContinuumSpec",
     "Scene",
     "RECORDS",
-    "CONTINUUM_MODELS",
     "SCENE_KEYS",
 ]
 
 RECORDS = ("final", "energy", "trajectory", "broken")
 METHODS = ("step", "direct")
-CONTINUUM_MODELS = ("cauchy", "second_gradient", "homogenized")
 DOMAINS = ("cells", "nodes")
 LOADS = ("patch", "point")
 PLANES = ("strain", "stress")

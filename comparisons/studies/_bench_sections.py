@@ -65,7 +65,7 @@ def _fe_solver(model: str, setup) -> Callable[[int], Any]:
     if model == "cauchy_p2":
         return lambda lv: solve_cauchy(p, m, degree=2, level=lv, condition=False)
     if model == "homogenized_p2":
-        return lambda lv: solve_homogenized(p, degree=2, level=lv, condition=False)
+        return lambda lv: solve_homogenized(p, m, degree=2, level=lv, condition=False)
     if model == "second_gradient":
         from continuum.gradient import solve_gradient
 

@@ -83,18 +83,13 @@ def _solve_at(name: str, setup, level: int):
     """The FE solution of ``name`` at ``level`` (negative: the coarse uniform meshes)."""
     if level >= 0:
         return solve_model(name, setup.problem, setup.material, level=level)
-    from continuum import solve_cauchy, solve_homogenized, square_mesh
+    from continuum import get_model, square_mesh
 
     d = setup.problem.domain
     side = max(d.x1 - d.x0, d.y1 - d.y0)
     mesh = square_mesh(setup.problem, level=0, h0=side / 2 ** (3 + level), grading=False)
-    if name == "cauchy":
-        return solve_cauchy(setup.problem, setup.material, degree=2, mesh=mesh)
-    if name == "homogenized":
-        return solve_homogenized(setup.problem, degree=2, mesh=mesh)
-    from continuum.gradient import solve_gradient
-
-    return solve_gradient(setup.problem, setup.material, mesh=mesh)
+    # P2 where the model has a degree (the Argyris element has none)
+    return get_model(name).solve(setup.problem, setup.material, mesh=mesh, degree=2)
 
 
 def _fe_sequence(name, setup, probes, levels, repeat) -> list[dict]:

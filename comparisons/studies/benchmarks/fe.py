@@ -64,7 +64,7 @@ def _sequences(levels, repeat: int, material: Material) -> dict:
             problem, material, degree=2, level=lv, condition=False
         ),
         "homogenized_p2": lambda lv: solve_homogenized(
-            problem, degree=2, level=lv, condition=False
+            problem, material, degree=2, level=lv, condition=False
         ),
     }
     out = {}

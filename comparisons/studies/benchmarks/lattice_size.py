@@ -31,7 +31,14 @@ from pathlib import Path
 import numpy as np
 
 from comparisons.studies.benchmarks import save_json
-from continuum import PatchLoad, Problem, Rectangle, solve_homogenized, solve_to_tolerance
+from continuum import (
+    Material,
+    PatchLoad,
+    Problem,
+    Rectangle,
+    solve_homogenized,
+    solve_to_tolerance,
+)
 from discrete import Lattice, LeaderGroup, Model, Velocity, equilibrium
 
 #: corner pull relative to the side of the square
@@ -128,7 +135,7 @@ def run_lattice_size_bench(
     probes_fine = lattice_nodes(min(48, max(sizes)))  # where the FE tolerance is checked
     t0 = time.perf_counter()
     fe = solve_to_tolerance(
-        lambda lv: solve_homogenized(problem, degree=2, level=lv, condition=False),
+        lambda lv: solve_homogenized(problem, Material(), degree=2, level=lv, condition=False),
         probes_fine,
         tolerance=fe_tolerance,
         scale=u_rel,
