@@ -33,12 +33,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._objective import Objective, Parameter
+from ._objective import Objective
 
 __all__ = ["GRID", "GRID_LEVEL", "Identification", "fit", "poisson_2d", "describe"]
 
 #: grid points per fitted parameter (tensor grid)
-GRID = {1: 9, 2: 5}
+GRID = {1: 9, 2: 4}
 #: mesh level of the grid search (coarse: only the basin matters there)
 GRID_LEVEL = 0
 #: the profile interval's threshold, relative to the best rms
@@ -76,12 +76,11 @@ class Identification:
     poisson_2d: float | None = None
 
 
-def _grid_axes(params: tuple[Parameter, ...]) -> list[np.ndarray]:
+def _grid_axes(bounds: list[tuple[float, float]]) -> list[np.ndarray]:
     """Cell-centred grids: ``n`` points inside each range, none on a bound."""
-    n = GRID.get(len(params), 4)
+    n = GRID.get(len(bounds), 4)
     axes = []
-    for p in params:
-        lo, hi = p.inside()
+    for lo, hi in bounds:
         axes.append(lo + (hi - lo) * (np.arange(n) + 0.5) / n)
     return axes
 
@@ -125,7 +124,7 @@ def _local(obj: Objective, x0, bounds, level: int, free: list[int], fixed: dict[
         method="trf",
         diff_step=1e-3,
         x_scale=np.maximum(hi - lo, 1e-3) / 10.0,
-        xtol=1e-6,
+        xtol=1e-4,
         ftol=1e-8,
         gtol=1e-10,
         max_nfev=40,
@@ -216,11 +215,11 @@ def fit(
     """
     t0 = time.perf_counter()
     params = obj.params
-    bounds = [p.inside() for p in params]
+    bounds = [obj.bounds(p) for p in params]
     defaults = obj.defaults()
 
     # 1. grid
-    axes = _grid_axes(params)
+    axes = _grid_axes(bounds)
     grid = []
     for x in np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(params)):
         xt = tuple(float(v) for v in x)
