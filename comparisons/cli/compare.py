@@ -23,6 +23,8 @@ def _positive_float(text: str) -> float:
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
+    from continuum import model_names
+
     p = subparsers.add_parser(
         "compare",
         help="compare a scene's discrete equilibrium with its continuum models",
@@ -46,9 +48,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--models",
         nargs="+",
         metavar="MODEL",
-        choices=("cauchy", "second_gradient", "homogenized"),
         default=None,
-        help="continuum models to compare (default: the scene's)",
+        help=(
+            "continuum models to compare (default: the scene's), by their names in the "
+            f"continuum registry: {', '.join(model_names())}"
+        ),
     )
     p.add_argument(
         "--tolerance",

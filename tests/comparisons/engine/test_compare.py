@@ -436,7 +436,10 @@ def test_cli_compare_writes_outputs(tmp_path, cache, capsys):
     assert sorted(p.name for p in out.iterdir()) == expected
     text = capsys.readouterr().out
     assert "cauchy" in text and "rms/U" in text
+    capsys.readouterr()
     assert main(["compare", str(path), "--out", str(out), "--models", "nonsense"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{path}: continuum.models: " in err[0] and "'nonsense'" in err[0]
     figs = tmp_path / "figs"
     assert main(["compare", str(path), "--out", str(figs), "--quiet"]) == 0
     assert (figs / "overlay.pdf").read_bytes().startswith(b"%PDF")
