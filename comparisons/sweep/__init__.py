@@ -7,6 +7,9 @@ from ._catalogue import (
     shipped_sweeps,
     sweep_file,
 )
+from ._errors import (
+    SweepError,
+)
 from ._execute import (
     SweepTerminated,
     batches_of,
@@ -49,7 +52,6 @@ from ._spec import (
     VERB_NAMES,
     Axis,
     FigureSpec,
-    SweepError,
     SweepSpec,
     load_sweep,
     parse_sweep,
@@ -84,6 +86,7 @@ __all__ = [
     "SWEEPS_DIR",
     "sweep_file",
     "shipped_sweeps",
+    "SweepError",
     "SweepTerminated",
     "terminate_as_interrupt",
     "dask_client",
@@ -113,7 +116,6 @@ __all__ = [
     "sweep",
     "prepare_sweep",
     "VERB_NAMES",
-    "SweepError",
     "Axis",
     "FigureSpec",
     "SweepSpec",

@@ -23,7 +23,7 @@ def sweep_file(name_or_path: str | Path) -> Path:
     shipped = SWEEPS_DIR / f"{s}.toml"
     if shipped.is_file():
         return shipped
-    from ._spec import SweepError
+    from ._errors import SweepError
 
     names = [q.stem for q in sorted(SWEEPS_DIR.glob("*.toml"))]
     close = difflib.get_close_matches(s, names, n=3)

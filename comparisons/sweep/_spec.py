@@ -45,7 +45,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import SceneError, UserError
+from ..errors import SceneError
+from ._errors import SweepError
 
 __all__ = [
     "VERB_NAMES",
@@ -63,16 +64,6 @@ VERB_NAMES = ("run", "compare", "crack")
 _TOP_KEYS = ("name", "description", "scene", "verb", "set", "axes", "figure")
 _AXIS_KEYS = ("key", "values", "linspace")
 _FIGURE_KEYS = ("x_label", "y_label", "reference", "x_log", "y_log")
-
-
-class SweepError(UserError):
-    """A sweep file is unreadable or one of its points is not a valid scene."""
-
-    def __init__(self, file: str | Path, key: str, problem: str) -> None:
-        self.file = str(file)
-        self.key = key
-        self.problem = " ".join(str(problem).split())
-        super().__init__(f"{self.file}: {self.key}: {self.problem}")
 
 
 @dataclass(frozen=True)
