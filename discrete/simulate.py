@@ -40,6 +40,17 @@ _NO_RUNS = np.zeros((0, 5), dtype=np.int64)
 
 #: sweep frames with sliding box sums where the lattice allows it (1D, 2D)
 SLIDING = True
+#: target seconds of kernel work per compiled call when no ``chunk`` is given. Python
+#: sees Ctrl-C (and calls ``progress``) only between calls, so this is how long an
+#: interrupt may wait
+CALL_SECONDS = 0.1
+#: steps of the first call, before any step has been timed
+FIRST_CHUNK = 16
+#: most steps per call (bounds the per-call buffers of leader displacements and records)
+MAX_CHUNK = 50_000
+#: the clock the chunk sizes are measured with
+_clock = time.perf_counter
+
 #: share large frames with a second thread (see ``_sliding.THREAD_MIN_FRAME``): True,
 #: False, or None (automatic: two cores or more and a load that leaves one free; a
 #: helper that waits for a busy core costs more than it saves)
@@ -136,6 +147,36 @@ def _check_args(steps, until_equilibrium, tol, max_steps, record, every) -> tupl
     if isinstance(steps, bool) or int(steps) != steps or steps < 0:
         raise ModelError(f"steps must be an integer >= 0 (got {steps!r})", key="run.steps")
     return int(steps), False
+
+
+class _Chunks:
+    """Steps per compiled call: fixed, or sized from the measured time per step.
+
+    Adaptive sizing starts at :data:`FIRST_CHUNK` steps and then asks each call
+    for :data:`CALL_SECONDS` worth of steps at the rate the last call ran,
+    growing by at most a factor 2 per call (a call dominated by its fixed
+    overhead, or too short for the clock, only doubles) and at most
+    :data:`MAX_CHUNK`. While the time per step stays the same, no call lasts
+    longer than ``max(CALL_SECONDS, FIRST_CHUNK x time per step)``; when steps
+    get slower (bonds break, a helper thread waits), the next call shrinks at once.
+    """
+
+    def __init__(self, fixed: int | None):
+        self.fixed = None if fixed is None else max(1, int(fixed))
+        self.size = FIRST_CHUNK if self.fixed is None else self.fixed
+
+    def next(self, remaining: int) -> int:
+        return max(1, min(self.size, remaining))
+
+    def record(self, steps: int, seconds: float) -> None:
+        if self.fixed is not None or steps <= 0:
+            return
+        grow = min(2 * steps, MAX_CHUNK)
+        if seconds <= 0.0:
+            self.size = max(self.size, grow)
+            return
+        want = CALL_SECONDS * steps / seconds
+        self.size = int(max(1, min(want, grow)))
 
 
 class _Fracture:
@@ -246,7 +287,9 @@ def simulate(
     progress : callable ``(done_steps, total_steps)``, optional
         Called between compiled chunks, never per step.
     chunk : int, optional
-        Steps per compiled call (default: 2,000 with ``progress``, else 50,000).
+        Steps per compiled call. Default: sized from the measured time per step
+        so that a call lasts about :data:`CALL_SECONDS` (Ctrl-C is honoured
+        between calls). The results do not depend on it.
 
     Returns
     -------
@@ -265,9 +308,7 @@ def simulate(
     want_energy = "energy" in record
     want_traj = "trajectory" in record
     every = int(every)
-    if chunk is None:
-        chunk = 2_000 if progress is not None else 50_000
-    chunk = max(1, int(chunk))
+    chunks = _Chunks(chunk)
 
     x0 = model.x0()
     state0 = lat.pad(x0)  # (n_padded, d): fictitious at owner + a_b (f - o)
@@ -358,7 +399,7 @@ def simulate(
             rsplit = _sliding.split_runs(runs, rstart, _sliding.THREAD_MIN_FRAME)
         threaded = bool(np.any(rsplit < rstart[1:]))
         while t < seg_stop and status == _k.STATUS_DONE:
-            n = min(chunk, seg_stop - t)
+            n = chunks.next(seg_stop - t)
             times = np.arange(t, t + n + 1)
             disp = np.zeros((n + 1, len(seg.groups), d))
             for j, g in enumerate(seg.groups):
@@ -393,7 +434,7 @@ def simulate(
                 _sliding.helper(*hargs)
                 timings["compile"] += time.perf_counter() - c0
                 helper_ready = True
-            k0 = time.perf_counter()
+            k0 = _clock()
             if threaded:  # one helper thread per compiled call, not per frame
                 ctl[:] = 0
                 helper = threading.Thread(target=_sliding.helper, args=hargs, daemon=True)
@@ -404,7 +445,9 @@ def simulate(
                 if threaded:
                     ctl[0] = -1
                     helper.join()
-            timings["kernel"] += time.perf_counter() - k0
+            spent = _clock() - k0
+            timings["kernel"] += spent
+            chunks.record(int(done), spent)
             if status == _k.STATUS_NONFINITE:
                 step = t + done
                 where = lat.unflat(bad).tolist() if bad >= 0 else "unknown (overflow)"
