@@ -12,7 +12,13 @@ from .fracture import components
 from .lattice import Lattice, LatticeError
 from .leaders import LeaderGroup, MotionError, Path, Still, Velocity
 from .model import Fracture, Initial, Model, ModelError
-from .rules import direct_possible, equilibrium_residual, padded_with_leaders, prescribed_at
+from .rules import (
+    direct_possible,
+    equilibrium_residual,
+    load_scale,
+    padded_with_leaders,
+    prescribed_at,
+)
 from .simulate import NumericalError, Result, simulate
 from .spectral import spectral_field
 from .stencil import Stencil, box_coefficients, stencil_of
@@ -45,4 +51,5 @@ __all__ = [
     "direct_possible",
     "padded_with_leaders",
     "equilibrium_residual",
+    "load_scale",
 ]

@@ -112,9 +112,13 @@ def segments(model: Model) -> list[Segment]:
 
 
 def t_motion_end(model: Model) -> float:
-    """First time after which no leader moves and no release is pending.
+    """First time ``t`` at which the step into ``t`` moves no leader and follows every release.
 
-    A released group stops moving at its release; ``inf`` if some prescribed
+    An equilibrium test looks at the step ``t - 1 -> t``, so it may stop no
+    earlier than this. A group prescribed through ``C^R`` and released at ``R``
+    follows the centroid rule from the step ``R -> R + 1`` on: the test must
+    see that step (``R + 1``), else the release never takes effect. A released
+    group's motion stops mattering at its release; ``inf`` if some prescribed
     motion never ends.
     """
     t = 0.0
@@ -122,6 +126,6 @@ def t_motion_end(model: Model) -> float:
         end = grp.motion.end_time
         if grp.release is not None:
             end = min(end, grp.release)
-            t = max(t, grp.release)
+            t = max(t, grp.release + 1)
         t = max(t, end)
     return t

@@ -323,20 +323,17 @@ def run_segment(
     group displacement at time ``t0 + i``; ``energy[i]`` receives the DEE of
     ``C^(t0+i)`` for ``i >= 1`` when ``energy.size > 0``; ``traj`` receives the
     true positions of every step that is a multiple of ``every`` (``ntraj[0]``
-<<<<<<< HEAD
     counts them). ``nbroken`` is indexed by flat padded index. ``slot_w`` are
     the slot weights and ``inv = 1 / sum w``; with ``weighted`` False every
     weight is 1 and the row sums of the box serve. ``pair_off``, ``pair_len``: the
     first-neighbour pairs of the DEE that are no slot (see :func:`dee_state`).
-=======
-    counts them). ``nbroken`` is indexed by flat padded index. A frame ``f``
-    with runs (``rstart[f + 1] > rstart[f]``, see :mod:`discrete._sliding`)
-    takes the sliding box sums with coefficients ``coef`` (``cinv`` the inverse
-    total weight, ``cbuf`` their scratch), then its elements with a broken bond
-    are redone slot by slot; a frame without runs takes the direct sum. Runs
-    from ``rsplit[f]`` on are handed to the helper thread through ``ctl`` (see
-    :func:`discrete._sliding.helper`; ``rsplit[f] == rstart[f + 1]``: none).
->>>>>>> wave-discrete-kernel
+    A frame ``f`` with runs (``rstart[f + 1] > rstart[f]``, see
+    :mod:`discrete._sliding`) takes the sliding box sums with coefficients
+    ``coef`` (``cinv`` the inverse total weight, ``cbuf`` their scratch), then
+    its elements with a broken bond are redone slot by slot; a frame without
+    runs takes the direct sum. Runs from ``rsplit[f]`` on are handed to the
+    helper thread through ``ctl`` (see :func:`discrete._sliding.helper`;
+    ``rsplit[f] == rstart[f + 1]``: none).
     Returns ``(status, steps_done, bad_flat_index)``.
     """
     d = xs.shape[0]

@@ -31,6 +31,10 @@ class Motion:
         """Time after which the displacement no longer changes (the leader is held)."""
         raise NotImplementedError  # pragma: no cover
 
+    def largest(self, time: float) -> float:
+        """Largest displacement magnitude ``max |u(t)|`` over ``0 <= t <= time``."""
+        raise NotImplementedError  # pragma: no cover
+
 
 @dataclass(frozen=True)
 class Velocity(Motion):
@@ -63,6 +67,13 @@ class Velocity(Motion):
         if self.until is None:
             return 0.0 if not any(self.velocity) else np.inf
         return self.until
+
+    def largest(self, time: float) -> float:
+        speed = float(np.linalg.norm(self.velocity))
+        if speed == 0.0:
+            return 0.0
+        t = time if self.until is None else min(time, self.until)
+        return speed * max(float(t), 0.0)
 
 
 @dataclass(frozen=True)
@@ -108,6 +119,12 @@ class Path(Motion):
     def end_time(self) -> float:
         return self.points[-1][0]
 
+    def largest(self, time: float) -> float:
+        # piecewise linear: the extremes are at the corners inside [0, time] and at time
+        pts = self._table()
+        t = np.append(pts[pts[:, 0] <= time, 0], min(max(float(time), 0.0), pts[-1, 0]))
+        return float(np.linalg.norm(self.displacement(t), axis=-1).max())
+
 
 @dataclass(frozen=True)
 class Still(Motion):
@@ -121,6 +138,9 @@ class Still(Motion):
 
     @property
     def end_time(self) -> float:
+        return 0.0
+
+    def largest(self, time: float) -> float:
         return 0.0
 
 

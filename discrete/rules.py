@@ -7,7 +7,9 @@
 * :func:`padded_with_leaders` -- the padded state of true positions with every
   fictitious leader at its prescribed place;
 * :func:`equilibrium_residual` -- how far a state is from a fixed point of the
-  time step, measured with the model's own (weighted) centroid rule.
+  time step, measured with the model's own (weighted) centroid rule;
+* :func:`load_scale` -- the displacement scale of a run, what an equilibrium
+  test is relative to.
 """
 
 from __future__ import annotations
@@ -20,7 +22,13 @@ from .equilibrium import centroids
 from .leaders import LeaderGroup
 from .model import Model
 
-__all__ = ["prescribed_at", "direct_possible", "padded_with_leaders", "equilibrium_residual"]
+__all__ = [
+    "prescribed_at",
+    "direct_possible",
+    "padded_with_leaders",
+    "equilibrium_residual",
+    "load_scale",
+]
 
 
 def prescribed_at(group: LeaderGroup, time: float) -> bool:
@@ -120,3 +128,27 @@ def equilibrium_residual(
     r = np.linalg.norm(centroids(model, x, intact) - x[k], axis=1)
     free = ~np.isin(k, _prescribed_flat(model, time))
     return float(r[free].max()) if free.any() else 0.0
+
+
+def load_scale(model: Model) -> float:
+    """The displacement scale of a run: what moves the lattice away from its reference.
+
+    The largest prescribed leader displacement ``U = max |u_g(t)|`` over the
+    times each group is prescribed (through its release), or the largest
+    deviation of the start ``C^0`` from the reference grid if that is larger
+    (a spontaneous evolution has no load but a disturbed start). ``inf`` when
+    a prescribed motion never ends; 0 when nothing moves at all.
+
+    Returns
+    -------
+    float
+        Length units.
+    """
+    lat = model.lattice
+    u = 0.0
+    for grp in model.leaders:
+        until = math.inf if grp.release is None else float(grp.release)
+        u = max(u, grp.motion.largest(min(until, grp.motion.end_time)))
+    x0 = model.x0()
+    start = float(np.linalg.norm(x0 - lat.reference(), axis=-1).max()) if x0.size else 0.0
+    return max(u, start)

@@ -26,6 +26,7 @@ from . import kernel as _k
 from .fracture import bonds_of, components, defect_bonds
 from .frames import segments, t_motion_end
 from .model import Model, ModelError
+from .rules import load_scale
 from .stencil import box_coefficients, ring_weights
 
 __all__ = ["Result", "simulate", "NumericalError", "RECORDS"]
@@ -220,6 +221,26 @@ class _Fracture:
         self.nbrk = np.zeros(1, dtype=np.int64)
 
 
+def stop_tolerance(model: Model, tol: float, state0: np.ndarray | None = None) -> float:
+    """Largest per-step move at which ``until_equilibrium`` stops (length units).
+
+    ``tol`` holds as given for loads of a lattice spacing ``a`` or more; a
+    smaller load scale ``S`` (:func:`discrete.load_scale`) scales it down to
+    ``tol S / a``, so the stop is as tight relative to the loads whatever their
+    size. It never goes below two ulps of the largest coordinate: positions are
+    stored absolute, so smaller moves are rounding, and a run asked for less
+    would cycle at that level until its cap.
+    """
+    lat = model.lattice
+    if state0 is None:
+        state0 = lat.pad(model.x0())
+    scale = load_scale(model)
+    a = float(lat.spacing)
+    rel = min(1.0, scale / a) if math.isfinite(scale) else 1.0
+    largest = float(np.abs(state0).max(initial=0.0)) + (scale if math.isfinite(scale) else 0.0)
+    return max(float(tol) * rel, 2.0 * float(np.spacing(largest)))
+
+
 def _unslotted_first_neighbours(lat) -> tuple[np.ndarray, np.ndarray]:
     """First-neighbour offsets (positive half) that are no slot: the DEE counts them always.
 
@@ -272,12 +293,16 @@ def simulate(
         Run exactly this many steps. With ``until_equilibrium`` it replaces
         ``max_steps`` as the cap.
     until_equilibrium : bool
-        Stop at the first step ``t`` after every motion has ended and every
-        release has happened, where ``max_k |x_k^t - x_k^(t-1)| <= tol`` over
-        the true elements (and leaders). If the cap is reached first, the run
-        returns with ``equilibrium_reached=False`` and a warning.
+        Stop at the first step ``t`` whose step ``t - 1 -> t`` moves no leader
+        and comes after every release (a release at ``R`` first acts on the step
+        ``R -> R + 1``), where ``max_k |x_k^t - x_k^(t-1)|`` over the true
+        elements and leaders is at most the stop tolerance (``tol``, relative
+        to the loads). If the cap is reached first, the run returns with
+        ``equilibrium_reached=False`` and a warning.
     tol : float
-        Length units.
+        Length units, for loads of a lattice spacing or more: the run stops at
+        a move ``<= tol x min(1, S / a)`` with ``S`` the load scale, but never
+        below the rounding of the positions (see :func:`stop_tolerance`).
     max_steps : int
     record : tuple of str
         Any of ``"final"`` (implied), ``"energy"``, ``"trajectory"``, ``"broken"``
@@ -333,6 +358,7 @@ def simulate(
     true_flat = lat.true_flat.astype(np.int64)
     fshift_all = np.ascontiguousarray(lat.fictitious_shift.T)
     segs = segments(model)
+    tol_move = stop_tolerance(model, tol, state0) if track else 0.0
     t_end = t_motion_end(model)
     t_stop_min = int(math.ceil(t_end)) if math.isfinite(t_end) else -1
     if track and t_stop_min < 0:
@@ -419,7 +445,7 @@ def simulate(
                 fr.rho, fr.thr, fr.thr2_lo, fr.brk_rank, fr.brk_slot, fr.brk_step, fr.brk_energy,
                 fr.nbrk,
                 lat.a_b, e_buf, every if want_traj else 0, tr_buf, ntraj,
-                track, float(tol) ** 2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
+                track, tol_move**2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
                 tmp, runs, rstart, coef, cinv, cbuf, rsplit, ctl,
             )  # fmt: skip
             if first_call:  # compile or load from cache, measured apart from the run
@@ -470,7 +496,8 @@ def simulate(
         reached = status == _k.STATUS_EQUILIBRIUM
         if not reached:
             warnings.warn(
-                f"until_equilibrium: no equilibrium within {total} steps (tol={tol}); "
+                f"until_equilibrium: no equilibrium within {total} steps (a move <= "
+                f"{tol_move:.3g} per step, tol={tol} relative to the loads); "
                 "returning the last state",
                 stacklevel=2,
             )

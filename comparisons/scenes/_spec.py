@@ -97,9 +97,11 @@ class RunSpec:
         Run exactly this many time steps; exclusive with ``until``.
     until : str or None
         ``"equilibrium"``: step until the largest per-step displacement is
-        ``<= tol`` (after every motion ended), at most ``max_steps`` steps.
+        ``<= tol`` (after every motion ended and every release acted), at most
+        ``max_steps`` steps.
     tol : float
-        Equilibrium tolerance, length units per step.
+        Equilibrium tolerance, length units per step for loads of a spacing or
+        more; smaller loads scale it down (:func:`discrete.simulate`).
     max_steps : int
         Step limit of an ``until`` run.
     record : tuple of str
