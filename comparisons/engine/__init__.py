@@ -24,6 +24,7 @@ from ._discrete import (
     EQUILIBRIUM_RTOL,
     DiscreteState,
     EquilibriumWarning,
+    SplitBodyWarning,
     discrete_metrics,
     run_discrete,
 )
@@ -50,6 +51,7 @@ from ._local import (
     turning_angles,
 )
 from ._mapping import (
+    MIN_LOAD,
     ComparisonError,
     ContinuumSetup,
     comparison_time,
@@ -111,6 +113,7 @@ __all__ = [
     "flatten",
     "EQUILIBRIUM_RTOL",
     "EquilibriumWarning",
+    "SplitBodyWarning",
     "DiscreteState",
     "run_discrete",
     "discrete_metrics",
@@ -130,6 +133,7 @@ __all__ = [
     "turning_angles",
     "local_convexity",
     "local_polygon",
+    "MIN_LOAD",
     "ComparisonError",
     "ContinuumSetup",
     "continuum_domain",

@@ -337,7 +337,8 @@ def compare_scene(
 
     state = run_discrete(scene)
     timings["discrete"] = state.seconds
-    setup = continuum_setup(scene.model, spec, time=state.time if state.method == "step" else None)
+    T = state.time if state.method == "step" else None
+    setup = continuum_setup(scene.model, spec, time=T, source=scene.source or scene.name)
     U, a = setup.scale, lat.spacing
     check_equilibrium(state, U, scene.name)
 

@@ -6,7 +6,9 @@ obtained directly (:func:`discrete.equilibrium`, one sparse solve). Otherwise
 the scene is stepped as its ``[run]`` table says, and an
 :class:`EquilibriumWarning` is issued when the final state is not at
 equilibrium (largest centroid residual, :func:`discrete.equilibrium_residual`,
-above ``1e-6 U``). :func:`discrete_metrics` holds the deterministic numbers of
+above ``1e-6 U``), and a :class:`SplitBodyWarning` when broken bonds (defects or
+fracture) cut the lattice into pieces: the continuum models have no crack.
+:func:`discrete_metrics` holds the deterministic numbers of
 a run (also for scenes without a continuum, and for the regression check).
 """
 
@@ -21,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 import discrete
+from discrete.fracture import bonds_of, defect_bonds, intact_table
 
 from . import _metrics as M
 from ._mapping import comparison_time
@@ -31,6 +34,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "EQUILIBRIUM_RTOL",
     "EquilibriumWarning",
+    "SplitBodyWarning",
     "DiscreteState",
     "run_discrete",
     "discrete_metrics",
@@ -44,6 +48,10 @@ EQUILIBRIUM_RTOL = 1e-6
 
 class EquilibriumWarning(UserWarning):
     """The discrete state compared with a static continuum is not at equilibrium."""
+
+
+class SplitBodyWarning(UserWarning):
+    """The discrete body compared with a continuum is split into pieces by broken bonds."""
 
 
 @dataclass
@@ -64,6 +72,9 @@ class DiscreteState:
     result : discrete.Result or None
         The stepping result (``None`` for a direct solve).
     seconds : float
+    pieces : int
+        Connected pieces of the intact-bond graph (1: one body; more: broken
+        bonds, static defects included, cut it apart).
     """
 
     positions: np.ndarray
@@ -72,6 +83,7 @@ class DiscreteState:
     residual: float
     result: Any = None
     seconds: float = 0.0
+    pieces: int = 1
 
     @property
     def intact(self) -> np.ndarray | None:
@@ -99,17 +111,46 @@ def run_discrete(scene: Scene, *, prefer_direct: bool = True, record=None) -> Di
         T = comparison_time(model)
         state = discrete.padded_with_leaders(model, x, T)
         res = discrete.equilibrium_residual(model, state, time=T)
-        return DiscreteState(x, T, "direct", res, None, _time.perf_counter() - t0)
+        seconds = _time.perf_counter() - t0
+        return DiscreteState(x, T, "direct", res, None, seconds, _pieces(model, None))
     rec = tuple(run.record) if record is None else tuple(record)
     result = discrete.simulate(model, **run.simulate_options(record=rec))
     res = discrete.equilibrium_residual(model, result.state, result.intact, time=result.t)
+    seconds = _time.perf_counter() - t0
     return DiscreteState(
-        result.positions, float(result.t), "step", res, result, _time.perf_counter() - t0
-    )
+        result.positions, float(result.t), "step", res, result, seconds,
+        _pieces(model, result.intact),
+    )  # fmt: skip
+
+
+def _pieces(model, intact: np.ndarray | None) -> int:
+    """Connected pieces of the body: of ``intact`` (a run's table), else of the static defects."""
+    lat = model.lattice
+    if intact is None:
+        ids = defect_bonds(model)
+        if ids.size == 0:
+            return 1
+        ok = np.ones(bonds_of(lat).m, dtype=bool)
+        ok[ids] = False
+        intact = intact_table(lat, ok)
+    return int(discrete.components(lat, intact)[0])
 
 
 def check_equilibrium(state: DiscreteState, scale: float, scene_name: str) -> None:
-    """Warn (:class:`EquilibriumWarning`) when a stepped state is not at equilibrium."""
+    """Warn when the state is no fit for a static continuum comparison (one line each).
+
+    :class:`SplitBodyWarning` when broken bonds cut the body into pieces (the
+    continuum is one uncracked body); :class:`EquilibriumWarning` when a stepped
+    state is not at equilibrium.
+    """
+    if state.pieces > 1:
+        warnings.warn(
+            f"{scene_name}: broken bonds split the discrete body into {state.pieces} pieces at "
+            f"t = {state.time:g}; the continuum models have no crack, so the shape errors "
+            "compare different bodies",
+            SplitBodyWarning,
+            stacklevel=3,
+        )
     if state.method == "direct":
         return
     reached = state.result.equilibrium_reached

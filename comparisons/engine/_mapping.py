@@ -25,7 +25,9 @@ scene's ``[continuum]`` table, with the gradient length given in units of ``a``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,6 +43,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..scenes import ContinuumSpec
 
 __all__ = [
+    "MIN_LOAD",
     "ComparisonError",
     "ContinuumSetup",
     "continuum_domain",
@@ -48,6 +51,13 @@ __all__ = [
     "continuum_setup",
     "comparison_time",
 ]
+
+#: Smallest load scale ``U`` a comparison accepts, in units of the spacing ``a``. The
+#: discrete positions are stored absolute (up to ``n a``), so their rounding is about
+#: ``1e-16 n a``; below this ``U`` the displacements ``x_k - X_k`` are within a few
+#: thousand ulps of the positions and the shape errors / U measure rounding, while
+#: the FE (which solves for displacements) would still report a clean solution.
+MIN_LOAD = 1e-12
 
 _SIDE_OF_AXIS = {(0, 0): "left", (0, 1): "right", (1, 0): "bottom", (1, 1): "top"}
 
@@ -139,7 +149,11 @@ def leader_displacement(model: Model, time: float) -> dict[tuple[int, ...], np.n
 
 
 def continuum_setup(
-    model: Model, spec: ContinuumSpec, *, time: float | None = None
+    model: Model,
+    spec: ContinuumSpec,
+    *,
+    time: float | None = None,
+    source: str | Path | None = None,
 ) -> ContinuumSetup:
     """Translate a discrete model's leaders into a continuum problem.
 
@@ -152,10 +166,18 @@ def continuum_setup(
         ``length`` (units of ``a``) and ``mindlin``.
     time : float, optional
         Comparison time; default :func:`comparison_time`.
+    source : str or Path, optional
+        The scene file (or name), to name in errors about its keys.
 
     Returns
     -------
     ContinuumSetup
+
+    Raises
+    ------
+    ComparisonError
+        Among others: ``U`` below :data:`MIN_LOAD` ``a`` (names the leader
+        group's motion key).
     """
     lat = model.lattice
     if lat.dim != 2:
@@ -208,7 +230,28 @@ def continuum_setup(
             "every prescribed displacement is zero at the comparison time: U = 0, the "
             "normalised shape errors are undefined"
         )
+    if scale < MIN_LOAD * a:
+        g = _largest_group(model, disp)
+        where = f"{source}: " if source is not None else ""
+        raise ComparisonError(
+            f"{where}leaders[{g}].motion: the largest prescribed displacement at t = {T:g} is "
+            f"U = {scale:.3g} = {scale / a:.3g} a, below {MIN_LOAD:g} a: the lattice positions "
+            "cannot resolve it (their rounding would be the shape error), so the comparison "
+            "is refused; scale the load up"
+        )
     return ContinuumSetup(problem, material, T, float(scale), tuple(sorted(loaded)))
+
+
+def _largest_group(model: Model, disp: dict[tuple[int, ...], np.ndarray]) -> int:
+    """Index of the leader group with the largest displacement in ``disp``."""
+    best, g_best = -1.0, 0
+    for g, group in enumerate(model.leaders):
+        for k in group.indices:
+            u = disp.get(tuple(k))
+            size = -1.0 if u is None else math.hypot(*map(float, u))  # no underflow at 1e-300
+            if size > best:
+                best, g_best = size, g
+    return g_best
 
 
 def _sides_of(k: tuple[int, ...], shape: tuple[int, ...]) -> tuple[str, ...]:
