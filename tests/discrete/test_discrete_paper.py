@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from discrete import Initial, Lattice, LeaderGroup, Model, Velocity, dee, simulate
+from discrete import Initial, Lattice, LeaderGroup, Model, Velocity, dee, equilibrium, simulate
 from discrete.oracle import oracle_dee, oracle_run
 
 
@@ -79,12 +79,22 @@ def test_released_vertex_returns_to_the_undeformed_shape_not_instantly():
 
 
 def test_fig7_rate_dependence():
+    """Fig 7: one vertex displacement (10 a per axis) imposed in 10 or in 10,000 steps.
+
+    Nothing else is held, so the quasi-static limit is the lattice carried along
+    rigidly (the reference shifted by the vertex displacement, DEE 0). The slow
+    run stays near it; the fast one leaves the far side of the lattice behind.
+    """
     lat = Lattice((12, 12))
     fast = Model(lat, leaders=(LeaderGroup(((11, 11),), Velocity((1.0, 1.0), until=10)),))
     slow = Model(lat, leaders=(LeaderGroup(((11, 11),), Velocity((1e-3, 1e-3), until=10_000)),))
     a = simulate(fast, steps=10).positions
     b = simulate(slow, steps=10_000).positions
-    np.testing.assert_allclose(a[11, 11], b[11, 11], atol=1e-9)  # same leader displacement
-    diff = np.abs(a - b).max()
-    print(f"\nFig 7: max |x_fast - x_slow| = {diff:.3f}")
-    assert diff > 1.0
+    rigid = lat.reference() + 10.0
+    np.testing.assert_allclose(equilibrium(slow), rigid, rtol=0, atol=1e-9)
+    slow_lag, fast_lag = np.abs(b - rigid).max(), np.abs(a - rigid).max()
+    print(f"\nFig 7: max lag behind the rigid shift: slow {slow_lag:.3f}, fast {fast_lag:.3f}")
+    # measured 0.437 and 9.9999 (of 10): the far corner barely moves in the fast run
+    assert slow_lag < 0.1 * 10.0 < 0.5 * 10.0 < fast_lag
+    assert np.abs(a - b).max() > 1.0
+    assert dee(lat, b) < 1e-2 * dee(lat, a)  # measured 0.227 against 231.5
