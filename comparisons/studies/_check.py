@@ -92,7 +92,7 @@ class Case:
 
 
 #: The regression set: small, fast scenes covering FNI/SNI, both continuum
-#: comparisons and a discrete-only 1D evolution. Extend it here, then run
+#: comparisons, a spacing other than 1 and a discrete-only 1D evolution. Extend it here, then run
 #: ``centroid-fe check --update``.
 REGRESSION_SET: tuple[Case, ...] = (
     Case("fig5-static-fni", "fig5-static-fni", ("fast",)),
@@ -101,6 +101,13 @@ REGRESSION_SET: tuple[Case, ...] = (
     Case("fig9-spontaneous", "fig9-spontaneous", ("fast",)),
     Case("fig14-crack-stable", "fig14-crack-stable", ("fast",)),
     Case("fig16-notch", "fig16-notch", ("fast",)),
+    # spacing 2 (a_b with it): the units that convert U into a and a^2 must use a
+    Case(
+        "fig5-static-fni-a2",
+        "fig5-static-fni",
+        ("fast",),
+        overrides={"lattice": {"spacing": 2.0, "boundary_distance": 2.0}},
+    ),
     # the Argyris comparisons take about a minute each when not cached
     Case("fig5-static-sni", "fig5-static-sni"),
     Case("fig8-sni", "fig8-sni"),
@@ -131,11 +138,17 @@ def _load_case_scene(case: Case, transform=None):
 
 
 def _units(name: str, U: float, a: float, half_perimeter: float) -> float:
+    """How much a boundary displacement of ``U`` moves the metric: its tolerance's unit.
+
+    Shape errors are relative to ``U`` already (1); a convexity defect is in
+    units of ``a`` (``U / a``); an area is in units of ``a^2`` and moves by about
+    the half perimeter (a length) times ``U``, so by ``U half / a^2``.
+    """
     leaf = name.split(".", 1)[1] if "." in name else name
     if leaf.startswith("convexity_defect"):
         return U / a
     if leaf == "area":
-        return U * half_perimeter / a
+        return U * half_perimeter / a**2
     return 1.0
 
 
