@@ -26,6 +26,7 @@ from . import kernel as _k
 from .fracture import bonds_of, components, defect_bonds
 from .frames import segments, t_motion_end
 from .model import Model, ModelError
+from .rules import load_scale
 from .stencil import box_coefficients, ring_weights
 
 __all__ = ["Result", "simulate", "NumericalError", "RECORDS"]
@@ -40,6 +41,17 @@ _NO_RUNS = np.zeros((0, 5), dtype=np.int64)
 
 #: sweep frames with sliding box sums where the lattice allows it (1D, 2D)
 SLIDING = True
+#: target seconds of kernel work per compiled call when no ``chunk`` is given. Python
+#: sees Ctrl-C (and calls ``progress``) only between calls, so this is how long an
+#: interrupt may wait
+CALL_SECONDS = 0.1
+#: steps of the first call, before any step has been timed
+FIRST_CHUNK = 16
+#: most steps per call (bounds the per-call buffers of leader displacements and records)
+MAX_CHUNK = 50_000
+#: the clock the chunk sizes are measured with
+_clock = time.perf_counter
+
 #: share large frames with a second thread (see ``_sliding.THREAD_MIN_FRAME``): True,
 #: False, or None (automatic: two cores or more and a load that leaves one free; a
 #: helper that waits for a busy core costs more than it saves)
@@ -138,6 +150,36 @@ def _check_args(steps, until_equilibrium, tol, max_steps, record, every) -> tupl
     return int(steps), False
 
 
+class _Chunks:
+    """Steps per compiled call: fixed, or sized from the measured time per step.
+
+    Adaptive sizing starts at :data:`FIRST_CHUNK` steps and then asks each call
+    for :data:`CALL_SECONDS` worth of steps at the rate the last call ran,
+    growing by at most a factor 2 per call (a call dominated by its fixed
+    overhead, or too short for the clock, only doubles) and at most
+    :data:`MAX_CHUNK`. While the time per step stays the same, no call lasts
+    longer than ``max(CALL_SECONDS, FIRST_CHUNK x time per step)``; when steps
+    get slower (bonds break, a helper thread waits), the next call shrinks at once.
+    """
+
+    def __init__(self, fixed: int | None):
+        self.fixed = None if fixed is None else max(1, int(fixed))
+        self.size = FIRST_CHUNK if self.fixed is None else self.fixed
+
+    def next(self, remaining: int) -> int:
+        return max(1, min(self.size, remaining))
+
+    def record(self, steps: int, seconds: float) -> None:
+        if self.fixed is not None or steps <= 0:
+            return
+        grow = min(2 * steps, MAX_CHUNK)
+        if seconds <= 0.0:
+            self.size = max(self.size, grow)
+            return
+        want = CALL_SECONDS * steps / seconds
+        self.size = int(max(1, min(want, grow)))
+
+
 class _Fracture:
     """Kernel-side fracture state: the per-element bond table and the break records.
 
@@ -177,6 +219,26 @@ class _Fracture:
         self.brk_step = np.zeros(cap, dtype=np.int64)
         self.brk_energy = np.zeros(cap, dtype=np.float64)
         self.nbrk = np.zeros(1, dtype=np.int64)
+
+
+def stop_tolerance(model: Model, tol: float, state0: np.ndarray | None = None) -> float:
+    """Largest per-step move at which ``until_equilibrium`` stops (length units).
+
+    ``tol`` holds as given for loads of a lattice spacing ``a`` or more; a
+    smaller load scale ``S`` (:func:`discrete.load_scale`) scales it down to
+    ``tol S / a``, so the stop is as tight relative to the loads whatever their
+    size. It never goes below two ulps of the largest coordinate: positions are
+    stored absolute, so smaller moves are rounding, and a run asked for less
+    would cycle at that level until its cap.
+    """
+    lat = model.lattice
+    if state0 is None:
+        state0 = lat.pad(model.x0())
+    scale = load_scale(model)
+    a = float(lat.spacing)
+    rel = min(1.0, scale / a) if math.isfinite(scale) else 1.0
+    largest = float(np.abs(state0).max(initial=0.0)) + (scale if math.isfinite(scale) else 0.0)
+    return max(float(tol) * rel, 2.0 * float(np.spacing(largest)))
 
 
 def _unslotted_first_neighbours(lat) -> tuple[np.ndarray, np.ndarray]:
@@ -231,12 +293,16 @@ def simulate(
         Run exactly this many steps. With ``until_equilibrium`` it replaces
         ``max_steps`` as the cap.
     until_equilibrium : bool
-        Stop at the first step ``t`` after every motion has ended and every
-        release has happened, where ``max_k |x_k^t - x_k^(t-1)| <= tol`` over
-        the true elements (and leaders). If the cap is reached first, the run
-        returns with ``equilibrium_reached=False`` and a warning.
+        Stop at the first step ``t`` whose step ``t - 1 -> t`` moves no leader
+        and comes after every release (a release at ``R`` first acts on the step
+        ``R -> R + 1``), where ``max_k |x_k^t - x_k^(t-1)|`` over the true
+        elements and leaders is at most the stop tolerance (``tol``, relative
+        to the loads). If the cap is reached first, the run returns with
+        ``equilibrium_reached=False`` and a warning.
     tol : float
-        Length units.
+        Length units, for loads of a lattice spacing or more: the run stops at
+        a move ``<= tol x min(1, S / a)`` with ``S`` the load scale, but never
+        below the rounding of the positions (see :func:`stop_tolerance`).
     max_steps : int
     record : tuple of str
         Any of ``"final"`` (implied), ``"energy"``, ``"trajectory"``, ``"broken"``
@@ -246,7 +312,9 @@ def simulate(
     progress : callable ``(done_steps, total_steps)``, optional
         Called between compiled chunks, never per step.
     chunk : int, optional
-        Steps per compiled call (default: 2,000 with ``progress``, else 50,000).
+        Steps per compiled call. Default: sized from the measured time per step
+        so that a call lasts about :data:`CALL_SECONDS` (Ctrl-C is honoured
+        between calls). The results do not depend on it.
 
     Returns
     -------
@@ -265,9 +333,7 @@ def simulate(
     want_energy = "energy" in record
     want_traj = "trajectory" in record
     every = int(every)
-    if chunk is None:
-        chunk = 2_000 if progress is not None else 50_000
-    chunk = max(1, int(chunk))
+    chunks = _Chunks(chunk)
 
     x0 = model.x0()
     state0 = lat.pad(x0)  # (n_padded, d): fictitious at owner + a_b (f - o)
@@ -292,6 +358,7 @@ def simulate(
     true_flat = lat.true_flat.astype(np.int64)
     fshift_all = np.ascontiguousarray(lat.fictitious_shift.T)
     segs = segments(model)
+    tol_move = stop_tolerance(model, tol, state0) if track else 0.0
     t_end = t_motion_end(model)
     t_stop_min = int(math.ceil(t_end)) if math.isfinite(t_end) else -1
     if track and t_stop_min < 0:
@@ -358,7 +425,7 @@ def simulate(
             rsplit = _sliding.split_runs(runs, rstart, _sliding.THREAD_MIN_FRAME)
         threaded = bool(np.any(rsplit < rstart[1:]))
         while t < seg_stop and status == _k.STATUS_DONE:
-            n = min(chunk, seg_stop - t)
+            n = chunks.next(seg_stop - t)
             times = np.arange(t, t + n + 1)
             disp = np.zeros((n + 1, len(seg.groups), d))
             for j, g in enumerate(seg.groups):
@@ -378,7 +445,7 @@ def simulate(
                 fr.rho, fr.thr, fr.thr2_lo, fr.brk_rank, fr.brk_slot, fr.brk_step, fr.brk_energy,
                 fr.nbrk,
                 lat.a_b, e_buf, every if want_traj else 0, tr_buf, ntraj,
-                track, float(tol) ** 2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
+                track, tol_move**2, t_stop_min if t_stop_min >= 0 else np.iinfo(np.int64).max,
                 tmp, runs, rstart, coef, cinv, cbuf, rsplit, ctl,
             )  # fmt: skip
             if first_call:  # compile or load from cache, measured apart from the run
@@ -393,7 +460,7 @@ def simulate(
                 _sliding.helper(*hargs)
                 timings["compile"] += time.perf_counter() - c0
                 helper_ready = True
-            k0 = time.perf_counter()
+            k0 = _clock()
             if threaded:  # one helper thread per compiled call, not per frame
                 ctl[:] = 0
                 helper = threading.Thread(target=_sliding.helper, args=hargs, daemon=True)
@@ -404,7 +471,9 @@ def simulate(
                 if threaded:
                     ctl[0] = -1
                     helper.join()
-            timings["kernel"] += time.perf_counter() - k0
+            spent = _clock() - k0
+            timings["kernel"] += spent
+            chunks.record(int(done), spent)
             if status == _k.STATUS_NONFINITE:
                 step = t + done
                 where = lat.unflat(bad).tolist() if bad >= 0 else "unknown (overflow)"
@@ -427,7 +496,8 @@ def simulate(
         reached = status == _k.STATUS_EQUILIBRIUM
         if not reached:
             warnings.warn(
-                f"until_equilibrium: no equilibrium within {total} steps (tol={tol}); "
+                f"until_equilibrium: no equilibrium within {total} steps (a move <= "
+                f"{tol_move:.3g} per step, tol={tol} relative to the loads); "
                 "returning the last state",
                 stacklevel=2,
             )

@@ -23,6 +23,7 @@ from ._discrete import (
     EQUILIBRIUM_RTOL,
     DiscreteState,
     EquilibriumWarning,
+    SplitBodyWarning,
     discrete_metrics,
     run_discrete,
 )
@@ -48,6 +49,7 @@ from ._local import (
     turning_angles,
 )
 from ._mapping import (
+    MIN_LOAD,
     ComparisonError,
     ContinuumSetup,
     comparison_time,
@@ -110,6 +112,7 @@ __all__ = [
     "flatten",
     "EQUILIBRIUM_RTOL",
     "EquilibriumWarning",
+    "SplitBodyWarning",
     "DiscreteState",
     "run_discrete",
     "discrete_metrics",
@@ -128,6 +131,7 @@ __all__ = [
     "turning_angles",
     "local_convexity",
     "local_polygon",
+    "MIN_LOAD",
     "ComparisonError",
     "ContinuumSetup",
     "continuum_domain",

@@ -310,10 +310,9 @@ def compare_scene(
 
     state = run_discrete(scene)
     timings["discrete"] = state.seconds
+    T = state.time if state.method == "step" else None
     try:
-        setup = continuum_setup(
-            scene.model, spec, time=state.time if state.method == "step" else None
-        )
+        setup = continuum_setup(scene.model, spec, time=T, source=scene.source or scene.name)
     except ContinuumError as e:
         raise ComparisonError.from_continuum(e, "continuum problem", file=source) from e
     U, a = setup.scale, lat.spacing
