@@ -137,9 +137,31 @@ def pareto_front(models: dict) -> list[dict]:
     return front
 
 
+#: the lattice section's identified geometry per configuration: the sides it is
+#: fitted at, the fitted sets, the FE level (None: chosen by the tolerance).
+#: Fitting is dozens of FE solves per side, so only the small sides are fitted;
+#: the geometry is carried to the others up to L = 96 (beyond, the FE meshes a
+#: carried geometry needs are larger than the benchmark affords).
+LATTICE_IDENTIFY = {
+    "full": ((12, 24), (("patch",), ("patch", "offset")), None),
+    "quick": ((12,), (("patch",),), None),
+    "tiny": ((12,), (("patch",),), 0),
+}
+#: largest side of the identified geometry
+LATTICE_IDENTIFY_MAX = 96
+
+
 def _bench_lattice(cfg: BenchConfig) -> dict:
     lb = benchmark_module("lattice_size")
-    return lb.run_lattice_size_bench(cfg.lattice_sizes, repeat=cfg.repeats)
+    sides, fits, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    return lb.run_lattice_size_bench(
+        cfg.lattice_sizes,
+        repeat=cfg.repeats,
+        identify_sizes=[s for s in sides if s in cfg.lattice_sizes],
+        identify_max=LATTICE_IDENTIFY_MAX,
+        fits=fits,
+        identify_level=level,
+    )
 
 
 def _bench_claim(cfg: BenchConfig) -> dict:

@@ -17,7 +17,14 @@ Reported per ``L`` and range ``r``: ``rms`` and ``max`` of
 time (median of ``repeat``), and the observed rate (least-squares slope of
 ``log error`` against ``log(1/L)``).
 
-Run: ``python benchmarks/lattice_size.py [--sizes 12 24 48 96] [--json out.json]``.
+That fixed geometry puts each block's rigid edge on the cell faces, half a
+step beyond the last leader node, and the error falls only at rate about 1.
+:mod:`.lattice_geometry` adds a second geometry, identified: the same corners
+as a scene, whose leader patch half-width (and boundary offset) are fitted to
+the lattice at the smaller sizes and carried, once converged, to the larger.
+
+Run: ``python benchmarks/lattice_size.py [--sizes 12 24 48 96] [--identify 12 24]
+[--fit patch patch,offset] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -53,11 +60,17 @@ def continuum_problem(u_rel: float = U_REL) -> Problem:
     )
 
 
-def lattice_model(L: int, r: int, u_rel: float = U_REL) -> Model:
-    """``L x L`` lattice with the corner blocks as leaders, pulled by ``+-u_rel L`` and held."""
+def block_size(L: int) -> int:
+    """Leaders per side of a corner block: ``L / 12``."""
     nb = round(L * BLOCK)
     if nb < 1 or abs(nb - L * BLOCK) > 1e-9:
         raise ValueError(f"L must be a multiple of {round(1 / BLOCK)} (got {L})")
+    return nb
+
+
+def lattice_model(L: int, r: int, u_rel: float = U_REL) -> Model:
+    """``L x L`` lattice with the corner blocks as leaders, pulled by ``+-u_rel L`` and held."""
+    nb = block_size(L)
     low = tuple((i, j) for i in range(nb) for j in range(nb))
     high = tuple((L - 1 - i, L - 1 - j) for i, j in low)
     v = u_rel * L
@@ -99,6 +112,11 @@ def run_lattice_size_bench(
     fe_tolerance: float = 1e-3,
     fe_max_level: int = 3,
     u_rel: float = U_REL,
+    identify_sizes=(),
+    identify_max: int | None = None,
+    fits=None,
+    identify_level: int | None = None,
+    cache=True,
 ) -> dict:
     """Measure lattice error against the homogenized continuum as ``L`` grows.
 
@@ -115,13 +133,26 @@ def run_lattice_size_bench(
     fe_max_level : int
     u_rel : float
         Corner pull relative to the side.
+    identify_sizes : sequence of int
+        Sides at which the geometry is also identified and from which it is
+        carried to the other sizes (:mod:`.lattice_geometry`); empty: fixed
+        geometry only.
+    identify_max : int, optional
+        Largest side of the identified geometry (default: every size).
+    fits : sequence of sequences of str, optional
+        The identified sets (default ``patch``, and ``patch`` with ``offset``).
+    identify_level : int, optional
+        Fix the identification's FE level (toy runs).
+    cache : comparisons.engine.FECache or bool
+        FE cache of the identification (``True``: the default root).
 
     Returns
     -------
     dict
         JSON-ready: ``sizes``, ``fe`` (level, ndofs, estimate, seconds) and per
         ``r`` the lists ``rms``, ``max``, ``seconds``, ``elements`` and ``rate_rms``,
-        ``rate_max``.
+        ``rate_max``; with ``identify_sizes`` also ``identified``
+        (see :func:`.lattice_geometry.identified_geometry`).
     """
     sizes = [int(s) for s in sizes]
     problem = continuum_problem(u_rel)
@@ -170,6 +201,23 @@ def run_lattice_size_bench(
         rows["rate_rms"] = _rate(sizes, rows["rms"])
         rows["rate_max"] = _rate(sizes, rows["max"])
         out["orders"][str(r)] = rows
+    if identify_sizes:
+        from .lattice_geometry import FITS, identified_geometry
+
+        t0 = time.perf_counter()
+        out["identified"] = identified_geometry(
+            [s for s in sizes if identify_max is None or s <= identify_max],
+            identify_sizes,
+            orders,
+            block=block_size,
+            u_rel=u_rel,
+            fits=FITS if fits is None else fits,
+            tolerance=fe_tolerance,
+            level=identify_level,
+            cache=cache,
+            rate=_rate,
+        )
+        out["identified"]["seconds"] = time.perf_counter() - t0
     return out
 
 
@@ -177,9 +225,22 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=list(SIZES))
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument(
+        "--identify",
+        type=int,
+        nargs="*",
+        default=[],
+        help="sides at which to identify the geometry (carried to the others)",
+    )
+    ap.add_argument(
+        "--fit", nargs="+", default=None, help="fitted sets, e.g. patch patch,offset (default both)"
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
-    res = run_lattice_size_bench(args.sizes, repeat=args.repeat)
+    fits = None if args.fit is None else [tuple(f.split(",")) for f in args.fit]
+    res = run_lattice_size_bench(
+        args.sizes, repeat=args.repeat, identify_sizes=args.identify, fits=fits
+    )
     print(
         f"FE: level {res['fe']['level']}, {res['fe']['ndofs']} dofs, "
         f"est {res['fe']['estimate']:.1e}"
@@ -192,6 +253,15 @@ def main(argv=None) -> int:
             f"r={r}: rate rms {rr if rr is None else round(rr, 2)}, "
             f"max {rm if rm is None else round(rm, 2)}"
         )
+    for r, per_fit in res.get("identified", {}).get("orders", {}).items():
+        for key, rows in per_fit.items():
+            for i, L in enumerate(rows["L"]):
+                vals = ", ".join(f"{n} {v[i]:.4f}" for n, v in rows["parameters"].items())
+                print(
+                    f"r={r} {key} L={L:4d} ({rows['source'][i]}): {vals}; rms {rows['rms'][i]:.3e}"
+                    f" (fixed {rows['rms_fixed'][i]:.3e}), FE level {rows['level'][i]}"
+                )
+            print(f"r={r} {key}: rate rms {rows['rate_rms']}, fixed {rows['rate_rms_fixed']}")
     if args.json:
         save_json(args.json, res)
     return 0 if all(math.isfinite(v) for rows in res["orders"].values() for v in rows["rms"]) else 1

@@ -1,0 +1,244 @@
+"""The lattice-size benchmark's second geometry: the corner blocks' rigid edge, identified.
+
+The fixed geometry of :mod:`.lattice_size` makes each corner block a rigid
+square whose edge lies on the cell faces, half a step beyond the last leader
+node. Here the same corners are a scene (an ``L x L`` lattice, unit spacing,
+the ``b x b`` corner leaders pulled by ``+-U L`` and held, direct equilibrium,
+``[continuum]`` homogenized on the cells domain), so the toolkit's own mapping
+applies: every leader is a rigid patch of half-width ``patch a`` that reaches
+the domain edges its node faces, and ``offset`` moves the whole boundary
+outwards by ``offset a``. At ``patch = 0.5, offset = 0`` the union of the
+patches is exactly the fixed geometry.
+
+For each range ``r`` and each fitted set (``patch``; ``patch`` and
+``offset``), :func:`comparisons.identify.identify` fits the geometry to the
+lattice at the sizes in ``identify`` (the expensive part: dozens of FE solves
+per size). At the remaining sizes the geometry is carried over from those
+fits: each value ``v(L)`` is fitted by ``v_inf + c / L`` over the identified
+sizes (least squares; with one size, ``c = 0``) and evaluated at the new
+``L``. Both the fitted and the carried rows record ``rms / U`` at that
+geometry and at the fixed one, on the same mesh, whose level is raised until
+the FE estimate is at most ``0.1 rms`` (or the given tolerance if smaller).
+The observed rate is the least-squares slope of ``log rms`` against
+``log(1/L)`` over all sizes.
+
+``rms / U`` here is the toolkit's comparison measure (the one ``compare`` and
+``identify`` report): ``U`` is the magnitude of the corner displacement,
+``sqrt(2)`` times the single component that normalises the fixed rows of
+:mod:`.lattice_size`, so those rows read ``sqrt(2)`` larger; rates do not
+depend on it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+#: the fitted sets, each one identification per size and range
+FITS = (("patch",), ("patch", "offset"))
+#: highest FE level tried when choosing the mesh of a carried geometry
+MAX_LEVEL = 4
+#: the scene's default geometry, the fixed one of the benchmark
+FIXED = {"patch": 0.5, "offset": 0.0}
+
+
+def corner_scene(L: int, r: int, block: int, u_rel: float, *, tolerance: float = 1e-3):
+    """The opposed-corner geometry as a scene: ``block x block`` leaders at each corner."""
+    from comparisons.scenes import parse_scene
+
+    if not 1 <= block <= L // 2:
+        raise ValueError(f"corner block {block} does not fit an {L} x {L} lattice")
+    low = [[i, j] for i in range(block) for j in range(block)]
+    high = [[L - 1 - i, L - 1 - j] for i, j in low]
+    v = u_rel * L
+    doc = {
+        "name": f"corners-L{L}-r{r}",
+        "description": f"{L} x {L} lattice, r = {r}, opposed {block} x {block} corner blocks",
+        "lattice": {"shape": [L, L], "order": r, "spacing": 1.0, "boundary_distance": 1.0},
+        "leaders": [
+            {"at": low, "motion": {"velocity": [-v, -v], "until": 1}},
+            {"at": high, "motion": {"velocity": [v, v], "until": 1}},
+        ],
+        "run": {"until": "equilibrium", "method": "direct"},
+        "continuum": {
+            "models": ["homogenized"],
+            "domain": "cells",
+            "load": "patch",
+            "patch": FIXED["patch"],
+            "offset": FIXED["offset"],
+            "tolerance": float(tolerance),
+        },
+    }
+    return parse_scene(doc)
+
+
+def carried(sizes: Sequence[int], values: Sequence[float], L: int) -> tuple[float, float, float]:
+    """``(v(L), v_inf, c)`` of the least-squares fit ``v = v_inf + c / L`` over ``sizes``."""
+    x = 1.0 / np.asarray(sizes, dtype=float)
+    y = np.asarray(values, dtype=float)
+    if len(x) == 1:
+        v_inf, c = float(y[0]), 0.0
+    else:
+        c, v_inf = (float(t) for t in np.polyfit(x, y, 1))
+    return v_inf + c / L, v_inf, c
+
+
+def _clip(values, obj) -> tuple[float, ...]:
+    """A carried value kept inside its parameter's bounds (an extrapolation may overshoot)."""
+    return tuple(float(np.clip(v, *obj.bounds(p))) for p, v in zip(obj.params, values, strict=True))
+
+
+def _evaluate(obj, values, tolerance: float, start: int = 0) -> dict:
+    """``rms / U`` at ``values`` and at the fixed geometry, on a mesh fine enough for both."""
+    fixed = tuple(FIXED[p.name] for p in obj.params)
+    level = start
+    while True:
+        rms = obj.rms(values, level)
+        est = obj.estimate(values, level)
+        if est <= min(tolerance, 0.1 * rms) or level >= MAX_LEVEL:
+            break
+        level += 1
+    return {
+        "rms": rms,
+        "max": obj.max_error(values, level),
+        "rms_fixed": obj.rms(fixed, level),
+        "level": int(level),
+        "estimate": float(est),
+    }
+
+
+def identified_geometry(
+    sizes: Sequence[int],
+    identify_sizes: Sequence[int],
+    orders: Sequence[int] = (1, 2),
+    *,
+    block=None,
+    u_rel: float,
+    fits: Sequence[Sequence[str]] = FITS,
+    tolerance: float = 1e-3,
+    level: int | None = None,
+    cache=True,
+    rate=None,
+) -> dict:
+    """Identify the corner geometry at ``identify_sizes``, carry it to the other ``sizes``.
+
+    Parameters
+    ----------
+    sizes : sequence of int
+        Every lattice side of the study.
+    identify_sizes : sequence of int
+        The sides at which the geometry is fitted (a subset of ``sizes``).
+    orders : sequence of int
+        Interaction ranges ``r``.
+    block : callable ``L -> int``
+        Leaders per side of a corner block.
+    u_rel : float
+        Corner pull relative to the side.
+    fits : sequence of sequences of str
+        The fitted sets.
+    tolerance : float
+        FE tolerance relative to ``U`` (tightened to ``0.1 rms`` by the fit).
+    level : int, optional
+        Fix the FE mesh level everywhere (toy runs) instead of choosing it.
+    cache : comparisons.engine.FECache or bool
+        FE cache (``True``: the default root; ``False``: none). Revisited
+        geometries and a rerun of the study cost nothing with it.
+    rate : callable ``(sizes, errors) -> float or None``
+        The observed-rate fit.
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``identify_sizes`` and per ``r`` and fitted set (key
+        ``"patch"`` or ``"patch+offset"``) the per-size lists ``source``
+        (``identified`` / ``carried``), ``parameters``, ``interval``,
+        ``at_bound``, ``rms``, ``rms_fixed``, ``max``, ``level``,
+        ``estimate``, ``seconds``, the ``extrapolation`` of each parameter,
+        the identification ``notes`` and ``rate_rms`` / ``rate_rms_fixed``.
+    """
+    from comparisons.engine import FECache
+    from comparisons.identify import Objective, identify, parameters_for
+
+    if cache is True:
+        cache = FECache()
+    elif cache is False:
+        cache = None
+    sizes = [int(s) for s in sizes]
+    fitted = sorted(int(s) for s in identify_sizes if int(s) in sizes)
+    if not fitted:
+        raise ValueError(f"identify sizes {list(identify_sizes)} are not among {sizes}")
+    out: dict = {"identify_sizes": fitted, "model": "homogenized", "orders": {}}
+    for r in orders:
+        per_fit = {}
+        for names in fits:
+            names = tuple(names)
+            rows: dict = {
+                "L": [], "source": [], "rms": [], "rms_fixed": [], "max": [], "level": [],
+                "estimate": [], "seconds": [], "notes": {},
+                "parameters": {n: [] for n in names},
+                "interval": {n: [] for n in names},
+                "at_bound": {n: [] for n in names},
+            }  # fmt: skip
+            for L in sizes:
+                t0 = time.perf_counter()
+                scene = corner_scene(L, r, block(L), u_rel, tolerance=tolerance)
+                if L in fitted:
+                    ident = identify(
+                        scene, "homogenized", names, cache=cache, tolerance=tolerance, level=level
+                    )
+                    values = tuple(ident.parameters[n] for n in names)
+                    row = {
+                        "rms": ident.rms,
+                        "max": ident.max,
+                        "rms_fixed": ident.rms_default,
+                        "level": ident.level,
+                        "estimate": ident.error_estimate,
+                    }
+                    for n in names:
+                        rows["interval"][n].append(list(ident.interval[n]))
+                        rows["at_bound"][n].append(bool(ident.at_bound[n]))
+                    if ident.notes:
+                        rows["notes"][str(L)] = list(ident.notes)
+                    source = "identified"
+                else:
+                    obj = Objective(
+                        scene, "homogenized", parameters_for("homogenized", names, scene.name),
+                        cache=cache,
+                    )  # fmt: skip
+                    known = [i for i, s in enumerate(rows["source"]) if s == "identified"]
+                    values = tuple(
+                        carried([rows["L"][i] for i in known],
+                                [rows["parameters"][n][i] for i in known], L)[0]
+                        for n in names
+                    )  # fmt: skip
+                    values = _clip(values, obj)
+                    if level is None:
+                        row = _evaluate(obj, values, tolerance)
+                    else:
+                        row = _evaluate(obj, values, np.inf, start=level)
+                        row["level"] = int(level)
+                    for n in names:
+                        rows["interval"][n].append(None)
+                        rows["at_bound"][n].append(None)
+                    source = "carried"
+                rows["L"].append(L)
+                rows["source"].append(source)
+                for n, v in zip(names, values, strict=True):
+                    rows["parameters"][n].append(float(v))
+                for k in ("rms", "max", "rms_fixed", "estimate"):
+                    rows[k].append(float(row[k]))
+                rows["level"].append(int(row["level"]))
+                rows["seconds"].append(time.perf_counter() - t0)
+            idx = [i for i, s in enumerate(rows["source"]) if s == "identified"]
+            rows["extrapolation"] = {}
+            for n in names:
+                _, v_inf, c = carried([rows["L"][i] for i in idx],
+                                      [rows["parameters"][n][i] for i in idx], 1)  # fmt: skip
+                rows["extrapolation"][n] = {"limit": v_inf, "slope": c, "form": "v_inf + c / L"}
+            rows["rate_rms"] = rate(rows["L"], rows["rms"])
+            rows["rate_rms_fixed"] = rate(rows["L"], rows["rms_fixed"])
+            per_fit["+".join(names)] = rows
+        out["orders"][str(r)] = per_fit
+    return out

@@ -1,0 +1,98 @@
+"""The lattice-size benchmark's identified geometry, at toy sizes (L = 6, 8, 10; FE level 0)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from comparisons.engine import FECache, continuum_setup
+from comparisons.studies._bench_plots import bench_figures
+from comparisons.studies.benchmarks import lattice_geometry as lg
+from comparisons.studies.benchmarks import lattice_size as ls
+from continuum.mesh import patch_box
+from discrete import equilibrium
+
+
+@pytest.fixture(scope="module")
+def toy(tmp_path_factory) -> dict:
+    cache = FECache(tmp_path_factory.mktemp("fe-cache"))
+    return lg.identified_geometry(
+        (6, 8, 10),
+        (6, 8),
+        (1,),
+        block=lambda L: 1,
+        u_rel=ls.U_REL,
+        fits=[("patch",)],
+        level=0,
+        cache=cache,
+        rate=ls._rate,
+    )
+
+
+def test_identified_rows_have_every_field_and_a_finite_rate(toy):
+    assert toy["identify_sizes"] == [6, 8]
+    rows = toy["orders"]["1"]["patch"]
+    assert rows["L"] == [6, 8, 10]
+    assert rows["source"] == ["identified", "identified", "carried"]
+    for key in ("rms", "rms_fixed", "max", "level", "estimate", "seconds"):
+        assert len(rows[key]) == 3 and all(math.isfinite(v) for v in rows[key]), key
+    assert rows["level"] == [0, 0, 0]
+    assert math.isfinite(rows["rate_rms"]) and math.isfinite(rows["rate_rms_fixed"])
+    assert rows["rate_rms"] > 0  # the error falls with L at the identified geometry
+    # the fitted geometry beats the fixed one by far at every size, carried included
+    assert all(a < 0.2 * b for a, b in zip(rows["rms"], rows["rms_fixed"], strict=True))
+    patch = rows["parameters"]["patch"]
+    for v, iv in zip(patch[:2], rows["interval"]["patch"][:2], strict=True):
+        assert iv[0] <= v <= iv[1]
+    assert rows["interval"]["patch"][2] is None and rows["at_bound"]["patch"][2] is None
+
+
+def test_carried_value_is_the_extrapolation_of_the_identified_ones(toy):
+    rows = toy["orders"]["1"]["patch"]
+    p6, p8, p10 = rows["parameters"]["patch"]
+    slope = (p8 - p6) / (1 / 8 - 1 / 6)
+    limit = p6 - slope / 6
+    assert p10 == pytest.approx(limit + slope / 10, rel=1e-9)
+    ex = rows["extrapolation"]["patch"]
+    assert ex["limit"] == pytest.approx(limit, rel=1e-9)
+    assert ex["slope"] == pytest.approx(slope, rel=1e-9)
+
+
+def test_carried_fit_is_exact_for_a_value_linear_in_one_over_L():
+    v, v_inf, c = lg.carried([12, 24, 48], [2 + 3 / 12, 2 + 3 / 24, 2 + 3 / 48], 96)
+    assert (v, v_inf, c) == pytest.approx((2 + 3 / 96, 2.0, 3.0), rel=1e-12)
+    assert lg.carried([12], [0.07], 96) == (0.07, 0.07, 0.0)
+
+
+def test_corner_scene_is_the_fixed_geometry_at_the_default_patch():
+    L, b = 24, 2
+    scene = lg.corner_scene(L, 1, b, ls.U_REL)
+    setup = continuum_setup(scene.model, scene.continuum)
+    boxes = np.array([patch_box(p, setup.problem.domain) for p in setup.problem.loads])
+    low = boxes[boxes[:, 0] < L / 2]
+    # the union of the corner leaders' patches is the block of their cells
+    assert (low[:, 0].min(), low[:, 1].max()) == (-0.5, b - 0.5)
+    assert (low[:, 2].min(), low[:, 3].max()) == (-0.5, b - 0.5)
+    assert setup.scale == pytest.approx(ls.U_REL * L * math.sqrt(2))
+    # the scene's lattice is the fixed benchmark's lattice, pulled the same way
+    x_scene = equilibrium(scene.model)
+    x_bench = equilibrium(ls.lattice_model(L, 1))
+    assert np.abs(x_scene - x_bench).max() < 1e-9
+
+
+def test_corner_scene_refuses_a_block_that_does_not_fit():
+    with pytest.raises(ValueError, match="does not fit"):
+        lg.corner_scene(6, 1, 4, ls.U_REL)
+
+
+def test_lattice_figure_draws_the_identified_geometry_beside_the_rates(toy):
+    fixed = {"rms": [0.1, 0.08, 0.07], "max": [0.2, 0.15, 0.1], "rate_rms": 0.8}
+    doc = {"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}}
+    [(name, fig)] = bench_figures(doc)
+    assert name == "lattice"
+    assert len(fig.axes) == 2
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert any("identified" in s and "rate" in s for s in labels)
+    assert fig.axes[1].get_legend_handles_labels()[1] == ["r = 1: patch (patch fit)"]
