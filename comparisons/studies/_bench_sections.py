@@ -137,15 +137,16 @@ def pareto_front(models: dict) -> list[dict]:
     return front
 
 
-#: the lattice section's identified geometry per configuration: the sides it is
-#: fitted at, the fitted sets, the FE level (None: chosen by the tolerance).
-#: Fitting is dozens of FE solves per side, so only the small sides are fitted;
-#: the geometry is carried to the others up to L = 96 (beyond, the FE meshes a
-#: carried geometry needs are larger than the benchmark affords).
+#: the lattice section's identified geometry per configuration: the sides each
+#: fitted set is fitted at, and one FE level for every size. Fitting is dozens
+#: of FE solves per side, and the level the tolerance would pick grows with L
+#: (the meshes scale with the domain, the patches with the lattice step), so the
+#: small sides are fitted on one affordable level and the geometry is carried
+#: to the others up to L = 96; each row also has the rms on the next level.
 LATTICE_IDENTIFY = {
-    "full": ((12, 24), (("patch",), ("patch", "offset")), None),
-    "quick": ((12,), (("patch",),), None),
-    "tiny": ((12,), (("patch",),), 0),
+    "full": ({"patch": (12, 24), "patch+offset": (12,)}, 2),
+    "quick": ({"patch": (12,)}, 2),
+    "tiny": ({"patch": (12,)}, 0),
 }
 #: largest side of the identified geometry
 LATTICE_IDENTIFY_MAX = 96
@@ -153,13 +154,15 @@ LATTICE_IDENTIFY_MAX = 96
 
 def _bench_lattice(cfg: BenchConfig) -> dict:
     lb = benchmark_module("lattice_size")
-    sides, fits, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    sides, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    sides = {k: [s for s in v if s in cfg.lattice_sizes] for k, v in sides.items()}
+    sides = {k: v for k, v in sides.items() if v}
     return lb.run_lattice_size_bench(
         cfg.lattice_sizes,
         repeat=cfg.repeats,
-        identify_sizes=[s for s in sides if s in cfg.lattice_sizes],
+        identify_sizes=sides,
         identify_max=LATTICE_IDENTIFY_MAX,
-        fits=fits,
+        fits=[tuple(k.split("+")) for k in sides],
         identify_level=level,
     )
 

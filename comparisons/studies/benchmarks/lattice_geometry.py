@@ -17,8 +17,11 @@ per size). At the remaining sizes the geometry is carried over from those
 fits: each value ``v(L)`` is fitted by ``v_inf + c / L`` over the identified
 sizes (least squares; with one size, ``c = 0``) and evaluated at the new
 ``L``. Both the fitted and the carried rows record ``rms / U`` at that
-geometry and at the fixed one, on the same mesh, whose level is raised until
-the FE estimate is at most ``0.1 rms`` (or the given tolerance if smaller).
+geometry and at the fixed one, on the same mesh, whose level is either given
+(``level``: one level for every size, the affordable choice for large ``L``)
+or raised until the FE estimate is at most ``0.1 rms`` (or the given
+tolerance if smaller), and ``rms`` once more on the next level, which shows
+how much the mesh still moves the error.
 The observed rate is the least-squares slope of ``log rms`` against
 ``log(1/L)`` over all sizes.
 
@@ -90,18 +93,26 @@ def _clip(values, obj) -> tuple[float, ...]:
     return tuple(float(np.clip(v, *obj.bounds(p))) for p, v in zip(obj.params, values, strict=True))
 
 
-def _evaluate(obj, values, tolerance: float, start: int = 0) -> dict:
-    """``rms / U`` at ``values`` and at the fixed geometry, on a mesh fine enough for both."""
+def _evaluate(obj, values, tolerance: float | None, start: int = 0) -> dict:
+    """``rms / U`` at ``values`` and at the fixed geometry, on a mesh fine enough for both.
+
+    The level rises from ``start`` until the estimate (the node difference to
+    the next level) is at most ``tolerance`` and ``0.1 rms``, or the next level
+    would pass :data:`MAX_LEVEL`; with ``tolerance = None`` it stays at
+    ``start``. ``rms_finer`` is ``rms`` on that next level
+    (already solved for the estimate): how far the mesh still moves the error.
+    """
     fixed = tuple(FIXED[p.name] for p in obj.params)
     level = start
     while True:
         rms = obj.rms(values, level)
         est = obj.estimate(values, level)
-        if est <= min(tolerance, 0.1 * rms) or level >= MAX_LEVEL:
+        if tolerance is None or est <= min(tolerance, 0.1 * rms) or level + 1 >= MAX_LEVEL:
             break
         level += 1
     return {
         "rms": rms,
+        "rms_finer": obj.rms(values, level + 1),
         "max": obj.max_error(values, level),
         "rms_fixed": obj.rms(fixed, level),
         "level": int(level),
@@ -111,7 +122,7 @@ def _evaluate(obj, values, tolerance: float, start: int = 0) -> dict:
 
 def identified_geometry(
     sizes: Sequence[int],
-    identify_sizes: Sequence[int],
+    identify_sizes,
     orders: Sequence[int] = (1, 2),
     *,
     block=None,
@@ -128,8 +139,9 @@ def identified_geometry(
     ----------
     sizes : sequence of int
         Every lattice side of the study.
-    identify_sizes : sequence of int
-        The sides at which the geometry is fitted (a subset of ``sizes``).
+    identify_sizes : sequence of int, or dict
+        The sides at which the geometry is fitted (a subset of ``sizes``), or
+        per fitted set (key ``"patch"``, ``"patch+offset"``) its own sides.
     orders : sequence of int
         Interaction ranges ``r``.
     block : callable ``L -> int``
@@ -151,12 +163,14 @@ def identified_geometry(
     Returns
     -------
     dict
-        JSON-ready: ``identify_sizes`` and per ``r`` and fitted set (key
-        ``"patch"`` or ``"patch+offset"``) the per-size lists ``source``
+        JSON-ready: per ``r`` and fitted set (key ``"patch"`` or
+        ``"patch+offset"``) its ``identify_sizes`` and the per-size lists ``source``
         (``identified`` / ``carried``), ``parameters``, ``interval``,
-        ``at_bound``, ``rms``, ``rms_fixed``, ``max``, ``level``,
+        ``at_bound``, ``rms``, ``rms_finer`` (on the next mesh level),
+        ``rms_fixed``, ``max``, ``level``,
         ``estimate``, ``seconds``, the ``extrapolation`` of each parameter,
-        the identification ``notes`` and ``rate_rms`` / ``rate_rms_fixed``.
+        the identification ``notes`` and ``rate_rms`` / ``rate_rms_finer`` /
+        ``rate_rms_fixed``.
     """
     from comparisons.engine import FECache
     from comparisons.identify import Objective, identify, parameters_for
@@ -166,17 +180,21 @@ def identified_geometry(
     elif cache is False:
         cache = None
     sizes = [int(s) for s in sizes]
-    fitted = sorted(int(s) for s in identify_sizes if int(s) in sizes)
-    if not fitted:
-        raise ValueError(f"identify sizes {list(identify_sizes)} are not among {sizes}")
-    out: dict = {"identify_sizes": fitted, "model": "homogenized", "orders": {}}
+    out: dict = {"model": "homogenized", "orders": {}}
     for r in orders:
         per_fit = {}
         for names in fits:
             names = tuple(names)
+            sides = identify_sizes
+            if isinstance(sides, dict):
+                sides = sides.get("+".join(names), ())
+            fitted = sorted(int(s) for s in sides if int(s) in sizes)
+            if not fitted:
+                raise ValueError(f"identify sizes {list(sides)} are not among {sizes}")
             rows: dict = {
-                "L": [], "source": [], "rms": [], "rms_fixed": [], "max": [], "level": [],
-                "estimate": [], "seconds": [], "notes": {},
+                "identify_sizes": fitted, "L": [], "source": [], "rms": [], "rms_finer": [],
+                "rms_fixed": [], "max": [], "level": [], "estimate": [], "seconds": [],
+                "notes": {},
                 "parameters": {n: [] for n in names},
                 "interval": {n: [] for n in names},
                 "at_bound": {n: [] for n in names},
@@ -189,8 +207,13 @@ def identified_geometry(
                         scene, "homogenized", names, cache=cache, tolerance=tolerance, level=level
                     )
                     values = tuple(ident.parameters[n] for n in names)
+                    obj = Objective(
+                        scene, "homogenized", parameters_for("homogenized", names, scene.name),
+                        cache=cache,
+                    )  # fmt: skip
                     row = {
                         "rms": ident.rms,
+                        "rms_finer": obj.rms(values, ident.level + 1),
                         "max": ident.max,
                         "rms_fixed": ident.rms_default,
                         "level": ident.level,
@@ -217,8 +240,7 @@ def identified_geometry(
                     if level is None:
                         row = _evaluate(obj, values, tolerance)
                     else:
-                        row = _evaluate(obj, values, np.inf, start=level)
-                        row["level"] = int(level)
+                        row = _evaluate(obj, values, None, start=level)
                     for n in names:
                         rows["interval"][n].append(None)
                         rows["at_bound"][n].append(None)
@@ -227,7 +249,7 @@ def identified_geometry(
                 rows["source"].append(source)
                 for n, v in zip(names, values, strict=True):
                     rows["parameters"][n].append(float(v))
-                for k in ("rms", "max", "rms_fixed", "estimate"):
+                for k in ("rms", "rms_finer", "max", "rms_fixed", "estimate"):
                     rows[k].append(float(row[k]))
                 rows["level"].append(int(row["level"]))
                 rows["seconds"].append(time.perf_counter() - t0)
@@ -238,6 +260,7 @@ def identified_geometry(
                                       [rows["parameters"][n][i] for i in idx], 1)  # fmt: skip
                 rows["extrapolation"][n] = {"limit": v_inf, "slope": c, "form": "v_inf + c / L"}
             rows["rate_rms"] = rate(rows["L"], rows["rms"])
+            rows["rate_rms_finer"] = rate(rows["L"], rows["rms_finer"])
             rows["rate_rms_fixed"] = rate(rows["L"], rows["rms_fixed"])
             per_fit["+".join(names)] = rows
         out["orders"][str(r)] = per_fit

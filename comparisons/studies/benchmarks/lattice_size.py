@@ -133,8 +133,9 @@ def run_lattice_size_bench(
     fe_max_level : int
     u_rel : float
         Corner pull relative to the side.
-    identify_sizes : sequence of int
-        Sides at which the geometry is also identified and from which it is
+    identify_sizes : sequence of int, or dict
+        Sides (or per fitted set, see :func:`.lattice_geometry.identified_geometry`)
+        at which the geometry is also identified and from which it is
         carried to the other sizes (:mod:`.lattice_geometry`); empty: fixed
         geometry only.
     identify_max : int, optional
@@ -235,11 +236,21 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--fit", nargs="+", default=None, help="fitted sets, e.g. patch patch,offset (default both)"
     )
+    ap.add_argument(
+        "--level",
+        type=int,
+        default=None,
+        help="one FE level for the identified geometry (default: by the tolerance)",
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     fits = None if args.fit is None else [tuple(f.split(",")) for f in args.fit]
     res = run_lattice_size_bench(
-        args.sizes, repeat=args.repeat, identify_sizes=args.identify, fits=fits
+        args.sizes,
+        repeat=args.repeat,
+        identify_sizes=args.identify,
+        fits=fits,
+        identify_level=args.level,
     )
     print(
         f"FE: level {res['fe']['level']}, {res['fe']['ndofs']} dofs, "

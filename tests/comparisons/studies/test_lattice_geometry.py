@@ -32,7 +32,7 @@ def toy(tmp_path_factory) -> dict:
 
 
 def test_identified_rows_have_every_field_and_a_finite_rate(toy):
-    assert toy["identify_sizes"] == [6, 8]
+    assert toy["orders"]["1"]["patch"]["identify_sizes"] == [6, 8]
     rows = toy["orders"]["1"]["patch"]
     assert rows["L"] == [6, 8, 10]
     assert rows["source"] == ["identified", "identified", "carried"]
@@ -96,3 +96,12 @@ def test_lattice_figure_draws_the_identified_geometry_beside_the_rates(toy):
     labels = fig.axes[0].get_legend_handles_labels()[1]
     assert any("identified" in s and "rate" in s for s in labels)
     assert fig.axes[1].get_legend_handles_labels()[1] == ["r = 1: patch (patch fit)"]
+
+
+def test_highlights_quote_the_identified_rate(toy):
+    from comparisons.studies import highlights
+
+    fixed = {"rms": [0.1, 0.08, 0.07], "max": [0.2, 0.15, 0.1], "rate_rms": 0.8}
+    h = highlights({"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}})
+    assert h["lattice_rate_rms_r1"] == 0.8
+    assert h["lattice_rate_rms_r1_patch_identified"] == toy["orders"]["1"]["patch"]["rate_rms"]
