@@ -3,11 +3,10 @@
 A model is any solver ``solve(problem, material, *, level, mesh=None, ...) ->
 continuum.Solution`` registered under a name with what it honours. Here: a
 Cauchy solid in plane stress with Poisson's ratio 1/3, whatever the scene says
-(a stand-in for your own constitutive law). The scene's leaders become the
-continuum problem (:func:`comparisons.engine.continuum_setup`), the model is
-solved on two nested meshes until they agree to the tolerance
-(:func:`continuum.refine_pair`) and its displacement at the lattice nodes is
-compared with the lattice's equilibrium, next to the built-in Cauchy model.
+(a stand-in for your own constitutive law). Once registered, a scene names it
+in ``[continuum] models`` like a built-in model, and ``compare_scene`` maps the
+leaders onto it, refines it to the tolerance, caches it and measures it exactly
+as the others; here it is compared next to the built-in Cauchy model.
 
     python examples/custom_model.py
 
@@ -20,11 +19,9 @@ import tomllib
 
 import comparisons as cf
 import continuum
-from comparisons.engine import continuum_setup, rms_error
 from comparisons.scenes import scene_path
 
 small = os.environ.get("CENTROID_FE_EXAMPLE_SMALL") == "1"
-tolerance = 1e-2 if small else 1e-3
 
 
 def solve_third(problem, material, *, level=2, mesh=None, degree=2):
@@ -34,7 +31,7 @@ def solve_third(problem, material, *, level=2, mesh=None, degree=2):
     return dataclasses.replace(sol, model="cauchy_third")
 
 
-continuum.register_model(
+continuum.register_model(  # before the scene is parsed: the parser checks the names
     "cauchy_third",
     solve_third,
     options=("young", "degree"),
@@ -45,30 +42,19 @@ continuum.register_model(
 )
 
 doc = tomllib.loads(scene_path("fig8-fni").read_text())
+doc["continuum"]["models"] = ["cauchy", "cauchy_third"]
 if small:
     doc["lattice"]["shape"] = [6, 6]
     doc["leaders"][1]["at"] = [[5, 5]]
-doc["continuum"]["models"] = ["cauchy"]
-scene = cf.parse_scene(doc, source="fig8-fni")
+    doc["continuum"]["tolerance"] = 1e-2
+scene = cf.parse_scene(doc, source="fig8-fni with a user model")
 
-lattice = scene.model.lattice
-points = lattice.reference().reshape(-1, 2)
-run = cf.run_scene(scene)  # the direct equilibrium
-u_lattice = run.positions.reshape(-1, 2) - points
-
-setup = continuum_setup(scene.model, scene.continuum)
-model = continuum.get_model("cauchy_third")
-pair = continuum.refine_pair(
-    lambda level: model.solve(setup.problem, setup.material, level=level),
-    scale=setup.scale,
-    values=lambda sol: sol.evaluate(points),
-    tolerance=tolerance,
-    label="cauchy_third",
-)
-mine = rms_error(u_lattice, pair.fine.evaluate(points), setup.scale)
-builtin = cf.compare_scene(scene, tolerance=tolerance).metrics["models"]["cauchy"]["rms"]
-print(pair.fine)
-print(
-    f"rms/U: cauchy_third {mine:.4g} (FE error {pair.error_estimate:.2g} U), cauchy {builtin:.4g}"
-)
-print(f"rms_cauchy_third = {mine:.10g}")
+cmp = cf.compare_scene(scene)
+print(cmp)
+for name, m in cmp.metrics["models"].items():
+    fe = m["fe"]
+    print(
+        f"{name:13s} rms/U {m['rms']:.4g}  max/U {m['max']:.4g}  level {fe['level']}, "
+        f"{fe['ndofs']} DOFs, FE error {fe['error_estimate']:.2g} U"
+    )
+print(f"rms_cauchy_third = {cmp.metrics['models']['cauchy_third']['rms']:.10g}")

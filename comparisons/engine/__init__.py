@@ -12,7 +12,6 @@ from ._cache import (
     solve_key,
 )
 from ._compare import (
-    LEVEL_CAP,
     MAX_LEVEL,
     RADIUS,
     START_LEVEL,
@@ -24,11 +23,11 @@ from ._discrete import (
     EQUILIBRIUM_RTOL,
     DiscreteState,
     EquilibriumWarning,
+    SplitBodyWarning,
     discrete_metrics,
     run_discrete,
 )
 from ._fe import (
-    MODELS,
     fe_values,
     solve_model,
 )
@@ -50,6 +49,7 @@ from ._local import (
     turning_angles,
 )
 from ._mapping import (
+    MIN_LOAD,
     ComparisonError,
     ContinuumSetup,
     comparison_time,
@@ -107,17 +107,16 @@ __all__ = [
     "solve_key",
     "RADIUS",
     "MAX_LEVEL",
-    "LEVEL_CAP",
     "START_LEVEL",
     "Comparison",
     "compare_scene",
     "flatten",
     "EQUILIBRIUM_RTOL",
     "EquilibriumWarning",
+    "SplitBodyWarning",
     "DiscreteState",
     "run_discrete",
     "discrete_metrics",
-    "MODELS",
     "solve_model",
     "fe_values",
     "GriffithError",
@@ -133,6 +132,7 @@ __all__ = [
     "turning_angles",
     "local_convexity",
     "local_polygon",
+    "MIN_LOAD",
     "ComparisonError",
     "ContinuumSetup",
     "continuum_domain",

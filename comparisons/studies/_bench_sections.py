@@ -65,7 +65,7 @@ def _fe_solver(model: str, setup) -> Callable[[int], Any]:
     if model == "cauchy_p2":
         return lambda lv: solve_cauchy(p, m, degree=2, level=lv, condition=False)
     if model == "homogenized_p2":
-        return lambda lv: solve_homogenized(p, degree=2, level=lv, condition=False)
+        return lambda lv: solve_homogenized(p, m, degree=2, level=lv, condition=False)
     if model == "second_gradient":
         from continuum.gradient import solve_gradient
 
@@ -137,9 +137,34 @@ def pareto_front(models: dict) -> list[dict]:
     return front
 
 
+#: the lattice section's identified geometry per configuration: the sides each
+#: fitted set is fitted at, and one FE level for every size. Fitting is dozens
+#: of FE solves per side, and the level the tolerance would pick grows with L
+#: (the meshes scale with the domain, the patches with the lattice step), so the
+#: small sides are fitted on one affordable level and the geometry is carried
+#: to the others up to L = 96; each row also has the rms on the next level.
+LATTICE_IDENTIFY = {
+    "full": ({"patch": (12, 24), "patch+offset": (12,)}, 2),
+    "quick": ({"patch": (12,)}, 2),
+    "tiny": ({"patch": (12,)}, 0),
+}
+#: largest side of the identified geometry
+LATTICE_IDENTIFY_MAX = 96
+
+
 def _bench_lattice(cfg: BenchConfig) -> dict:
     lb = benchmark_module("lattice_size")
-    return lb.run_lattice_size_bench(cfg.lattice_sizes, repeat=cfg.repeats)
+    sides, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    sides = {k: [s for s in v if s in cfg.lattice_sizes] for k, v in sides.items()}
+    sides = {k: v for k, v in sides.items() if v}
+    return lb.run_lattice_size_bench(
+        cfg.lattice_sizes,
+        repeat=cfg.repeats,
+        identify_sizes=sides,
+        identify_max=LATTICE_IDENTIFY_MAX,
+        fits=[tuple(k.split("+")) for k in sides],
+        identify_level=level,
+    )
 
 
 def _bench_claim(cfg: BenchConfig) -> dict:
