@@ -15,6 +15,7 @@ import logging
 import time
 from collections.abc import Callable, Iterable
 
+from ..provenance import provenance
 from ._stress_discrete import (
     every_bond_broken,
     large_displacement,
@@ -59,7 +60,7 @@ def run_stress(
     progress: Callable[[int, int], None] | None = None,
     on_case: Callable[[dict], None] | None = None,
 ) -> dict:
-    """Run stress cases and return ``{"size", "cases": {name: result}, "ok", "seconds"}``.
+    """Run stress cases: ``{"size", "cases": {name: result}, "ok", "seconds", "provenance"}``.
 
     ``on_case(doc)`` is called after every case with the document so far (the
     CLI writes it, so a long study that is stopped keeps what it measured).
@@ -70,7 +71,7 @@ def run_stress(
     bad = [n for n in names if n not in CASES]
     if bad or not names:
         raise StressError(f"unknown stress cases {bad}; pick from {','.join(CASES)}")
-    doc: dict = {"size": size, "cases": {}, "seconds": {}}
+    doc: dict = {"size": size, "cases": {}, "seconds": {}, "provenance": provenance()}
     for i, name in enumerate(names):
         t0 = time.perf_counter()
         log.info("stress: %s (%s)", name, size)

@@ -167,6 +167,7 @@ def test_stress_cli_writes_json(tmp_path):
     )
     doc = json.loads((out / "stress.json").read_text())
     assert set(doc["cases"]) == {"rho_zero", "reproducible"} and doc["ok"] is True
+    assert doc["provenance"]["packages"]["numpy"] == np.__version__  # where it came from
     assert load_stress(out) == doc
     with pytest.raises(StressError, match="no stress results"):
         load_stress(tmp_path)
