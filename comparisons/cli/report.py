@@ -1,4 +1,4 @@
-"""``centroid-fe report``: the PDF report of the whole paper catalogue (SPEC 6, 7)."""
+"""``centroid-fe report``: the PDF report of the whole paper catalogue."""
 
 from __future__ import annotations
 
@@ -13,9 +13,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "report",
         help="build the PDF report (every catalogue row of the paper)",
         description=(
-            "Run every scene of the paper catalogue (SPEC 6), compare with the continuum "
-            "models, and write one PDF: a front page with versions and a summary of every "
-            "metric and verdict, then one section per figure of the paper. Discrete runs and "
+            "Run every scene of the paper catalogue, compare with the continuum models, and "
+            "write one PDF typeset with Typst: a title block with versions, a contents page, "
+            "the model's equations, a summary of every verdict, one section per figure of the "
+            "paper and an appendix of every metric (also written as report-metrics.csv beside "
+            "the PDF). Discrete runs and "
             "FE solutions are cached (.cache/centroid-fe or $CENTROID_FE_CACHE), so a second "
             "run only redraws. Exit code 1 if a section could not be built."
         ),

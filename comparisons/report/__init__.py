@@ -17,7 +17,9 @@ returning a :class:`Section`, registered with :func:`register_section`::
 Modules:
 
 * ``_context``: the section types, the registry, the configuration and the context;
-* ``_build``: the page layout and the PDF;
+* ``_build``: building the sections, the figures as SVG, the PDF and its metrics CSV;
+* ``_typst``: the Typst document (escaping, title block, contents, sections);
+* ``_allmetrics``: the appendix table of every metric (and ``report-metrics.csv``);
 * ``_rules``: every verdict rule, a pure function of the measured numbers;
 * ``_shapes``: measurements shared by the deformation sections;
 * ``_fig4_5``, ``_fig6_7``, ``_fig8``, ``_fig9_12``, ``_fracture`` (with the

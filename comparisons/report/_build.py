@@ -1,11 +1,12 @@
-"""The report's pages and the PDF: front page, one text page plus figure pages per section.
+"""The report's PDF: sections built, figures written as SVG, a Typst document compiled.
 
 ``build_report(out, config)`` runs every registered section builder (see
-:mod:`comparisons.report._context`), draws a front page (versions, git revision,
-date, a summary table of every metric and verdict) and one text page plus figure
-pages per section, and writes one PDF atomically with matplotlib's ``PdfPages``.
-A builder that raises does not stop the report: its section is drawn with the
-error and :attr:`ReportBuild.failed` names it.
+:mod:`comparisons.report._context`), writes each section's figures as SVG files
+and the generated Typst source (:mod:`comparisons.report._typst`) into a
+temporary build folder, compiles it with the ``typst`` package, and publishes the
+PDF and ``report-metrics.csv`` (every metric, the appendix table) together and
+atomically. A builder that raises does not stop the report: its section is
+printed with the error and :attr:`ReportBuild.failed` names it.
 """
 
 from __future__ import annotations
@@ -13,128 +14,31 @@ from __future__ import annotations
 import datetime as _dt
 import logging
 import os
+import re
 import tempfile
-import textwrap
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
-import numpy as np
-
+from ..io import bytes_writer, write_outputs
 from ..provenance import provenance
+from ._allmetrics import metrics_csv, metrics_table
 from ._context import (
     ReportConfig,
     ReportContext,
     ReportError,
     Section,
-    Table,
-    fmt,
-    holds,
     registered_sections,
 )
+from ._typst import FigureFile, document
 
-__all__ = ["ReportBuild", "build_report"]
+__all__ = ["ReportBuild", "build_report", "METRICS_CSV"]
+
+#: The CSV of every metric, written beside the PDF.
+METRICS_CSV = "report-metrics.csv"
 
 log = logging.getLogger(__name__)
-
-# ------------------------------------------------------------------- render
-
-_MARGIN = 0.7  # inch
-_BODY = 9.0
-_MONO = 7.6
-_MONO_ADVANCE = 0.602  # DejaVu Sans Mono advance width per point of font size
-_TEXT_WIDTH_PT = (8.27 - 2 * 0.7) * 72
-
-
-class _Pages:
-    """Flowing text and tables onto A4 pages drawn with matplotlib."""
-
-    def __init__(self, pdf: Any, texts: list[str]):
-        self.pdf = pdf
-        self.texts = texts  # everything drawn, for tests and search
-        self.fig = None
-        self.y = 0.0
-        self.pages = 0
-
-    def _new(self) -> None:
-        from ..figures import PAGE_A4, new_figure
-
-        self.flush()
-        self.fig = new_figure(PAGE_A4)
-        self.fig.set_layout_engine(None)
-        self.y = PAGE_A4[1] - _MARGIN
-
-    def flush(self) -> None:
-        if self.fig is not None:
-            self.pdf.savefig(self.fig)
-            self.pages += 1
-            self.fig = None
-
-    def _need(self, height: float) -> None:
-        if self.fig is None or self.y - height < _MARGIN:
-            self._new()
-
-    def text(
-        self,
-        s: str,
-        *,
-        size: float = _BODY,
-        weight: str = "normal",
-        family: str = "DejaVu Sans",
-        color: str = "black",
-        width: int = 100,
-        gap: float = 0.06,
-    ) -> None:
-        from ..figures import PAGE_A4
-
-        for para in s.split("\n"):
-            lines = textwrap.wrap(para, width=width, subsequent_indent="  ") or [""]
-            for line in lines:
-                h = size * 1.38 / 72
-                self._need(h)
-                self.fig.text(
-                    _MARGIN / PAGE_A4[0],
-                    self.y / PAGE_A4[1],
-                    line,
-                    size=size,
-                    weight=weight,
-                    family=family,
-                    color=color,
-                    va="top",
-                )
-                self.texts.append(line)
-                self.y -= h
-        self.y -= gap
-
-    def heading(self, s: str, size: float = 14) -> None:
-        self._need(1.0)
-        width = int(_TEXT_WIDTH_PT / (0.64 * size))  # bold DejaVu Sans, average advance
-        self.text(s, size=size, weight="bold", width=width, gap=0.12)
-
-    def label(self, s: str) -> None:
-        self._need(0.6)
-        self.text(s, size=10, weight="bold", gap=0.03)
-
-    def table(self, t: Table) -> None:
-        cells = [[fmt(c) for c in row] for row in t.rows]
-        cols = [str(c) for c in t.columns]
-        widths = [len(c) for c in cols]
-        for row in cells:
-            widths = [max(w, len(c)) for w, c in zip(widths, row, strict=False)]
-        line = "  ".join(c.ljust(w) for c, w in zip(cols, widths, strict=False))
-        body = [line, "-" * len(line)] + [
-            "  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)) for row in cells
-        ]
-        # shrink a wide table to the text width instead of wrapping its rows
-        longest = max(len(b) for b in body)
-        size = min(_MONO, _TEXT_WIDTH_PT / (_MONO_ADVANCE * max(longest, 1)))
-        self.label(t.title)
-        for b in body:
-            self.text(b, size=size, family="DejaVu Sans Mono", width=10_000, gap=0.0)
-        if t.note:
-            self.text(t.note, size=7.5, color="#444444", width=118, gap=0.0)
-        self.y -= 0.12
 
 
 @dataclass
@@ -147,8 +51,10 @@ class ReportBuild:
         The PDF written.
     sections : list of Section
     pages : int
-    texts : list of str
-        Every line of text drawn on the text pages (front page included).
+    source : str
+        The Typst source the PDF was compiled from.
+    metrics : Path
+        The CSV of every metric, beside the PDF.
     seconds : float
         Wall time of the whole build.
     """
@@ -156,7 +62,8 @@ class ReportBuild:
     path: Path
     sections: list[Section]
     pages: int
-    texts: list[str]
+    source: str
+    metrics: Path
     seconds: float
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -210,120 +117,58 @@ def _build_sections(ctx: ReportContext) -> list[Section]:
     return sections
 
 
-def _front_page(pages: _Pages, sections: list[Section], config: ReportConfig) -> None:
-    pages.heading("Centroid-based propagating lattices vs. continua", size=16)
-    pages.text(
-        "Reproduction report of Della Corte, Battista, dell'Isola, Giorgio (2017), "
-        "'Modeling deformable bodies using discrete systems with centroid-based propagating "
-        "interaction: fracture and crack evolution', against scikit-fem Cauchy, Mindlin "
-        "second-gradient and homogenized continua. Every number in this report was computed "
-        "by the run that wrote it; every verdict follows from the rule stated in its section.",
-        width=100,
+def _write_figures(sections: Sequence[Section], folder: Path) -> list[list[FigureFile]]:
+    """Every section's figures as SVG files in ``folder``, numbered in document order."""
+    out: list[list[FigureFile]] = []
+    n = 0
+    for s in sections:
+        files = []
+        for f in s.figures:
+            n += 1
+            name = f"figure-{n}.svg"
+            f.fig.savefig(folder / name, format="svg")
+            w, h = (float(v) for v in f.fig.get_size_inches())
+            files.append(FigureFile(name, f.caption, w, h, f"fig-{n}"))
+        out.append(files)
+    return out
+
+
+def _compile(source: str, folder: Path) -> bytes:
+    """Compile the Typst ``source`` (figures in ``folder``) to PDF bytes."""
+    import typst
+
+    main = folder / "report.typ"
+    main.write_text(source, encoding="utf-8")
+    return typst.compile(str(main), root=str(folder))
+
+
+def _page_count(pdf: bytes) -> int:
+    """Pages of a PDF whose images are all SVG (no embedded PDF page objects)."""
+    return len(re.findall(rb"/Type\s*/Page(?![a-zA-Z])", pdf))
+
+
+def _configuration(config: ReportConfig) -> str:
+    return ("tiny (coarse fixed FE meshes, for CI)" if config.tiny else "full") + (
+        "; caches off" if not config.use_cache else "; cached results reused"
     )
-    prov = provenance()
-    pages.label("Build")
-    now = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M:%S %Z")
-    lines = [
-        f"date: {now}",
-        f"centroid-fe {prov['centroid-fe']}, git revision: {prov['git'] or 'not a git checkout'}",
-        "configuration: "
-        + ("tiny (CI: coarse fixed FE meshes)" if config.tiny else "full")
-        + ("; caches off" if not config.use_cache else "; cached results reused"),
-        "versions: " + ", ".join(f"{k} {val}" for k, val in prov["packages"].items()),
-    ]
-    for s in lines:
-        pages.text(s, size=8.5, width=110, gap=0.0)
-    pages.y -= 0.15
-    rows = []
-    for n, s in enumerate(sections, 1):
-        verdict = "ERROR" if s.error else holds(s.verdict)
-        key = "; ".join(f"{k} {fmt(val)}" for k, val in s.summary.items())
-        rows.append([f"{n}. {_short(s.title)}", verdict, key[:80]])
-    pages.table(
-        Table(
-            "Summary: every section, its verdict and headline numbers",
-            ["section", "verdict", "headline numbers"],
-            rows,
-            note="Lengths in units of the lattice step a; shape errors relative to U, the "
-            "largest prescribed displacement.",
+
+
+def _typeset(sections: list[Section], config: ReportConfig) -> tuple[bytes, str, bytes]:
+    """PDF bytes, Typst source and metrics CSV of the built sections."""
+    metrics = metrics_table(sections)
+    with tempfile.TemporaryDirectory(prefix="centroid-fe-report-") as tmp:
+        folder = Path(tmp)
+        figures = _write_figures(sections, folder)
+        source = document(
+            sections,
+            figures,
+            metrics,
+            prov=provenance(),
+            date=_dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M:%S %Z"),
+            configuration=_configuration(config),
         )
-    )
-    rows = list(_all_metrics(sections))
-    if rows:
-        pages.table(
-            Table(
-                "All metrics: every number of every section's tables",
-                ["section", "row", "quantity", "value"],
-                rows,
-            )
-        )
-
-
-def _all_metrics(sections: list[Section]):
-    """``[section, row label, column, value]`` for every numeric cell of every table."""
-    for n, s in enumerate(sections, 1):
-        for t in s.tables:
-            for row in t.rows:
-                label = str(row[0])[:34] if row else ""
-                for col, cell in zip(t.columns[1:], row[1:], strict=False):
-                    if isinstance(cell, bool | np.bool_) or not isinstance(
-                        cell, int | float | np.integer | np.floating
-                    ):
-                        continue
-                    yield [f"{n}. {_short(s.title)}", label, str(col)[:28], cell]
-
-
-def _short(title: str) -> str:
-    """``"Fig 8: opposed corners ..."`` -> ``"Fig 8"`` (the part before the colon)."""
-    return title.split(":", 1)[0][:30]
-
-
-def _section_pages(pages: _Pages, n: int, s: Section, fig_no: list[int]) -> None:
-    pages._new()
-    pages.heading(f"{n}. {s.title}")
-    if s.error:
-        pages.label("This section could not be built")
-        pages.text(s.error, color="#CC0000")
-        return
-    pages.label("What the paper claims")
-    pages.text(s.claim)
-    pages.label("Verdict: " + holds(s.verdict))
-    pages.text(s.verdict_text)
-    for t in s.tables:
-        pages.table(t)
-    if s.figures:
-        pages.label("Figures")
-        for k, f in enumerate(s.figures):
-            pages.text(f"Figure {fig_no[0] + k}: {f.caption}", size=8.5)
-    if s.parameters:
-        pages.label("Scene parameters")
-        pages.text(s.parameters, size=7.2, family="DejaVu Sans Mono", width=120, gap=0.0)
-    pages.text(f"(section built in {s.seconds:.1f} s)", size=7, color="#666666")
-    pages.flush()
-    for f in s.figures:
-        caption = f"Figure {fig_no[0]}: {f.caption}"
-        old = f.fig._suptitle.get_text() if f.fig._suptitle is not None else ""
-        f.fig.suptitle(
-            "\n".join(textwrap.wrap(caption, _caption_chars(f.fig))) + (f"\n{old}" if old else ""),
-            fontsize=8.5,
-            ha="center",
-        )
-        pages.pdf.savefig(f.fig)
-        pages.pages += 1
-        fig_no[0] += 1
-
-
-def _caption_chars(fig: Any) -> int:
-    """Characters of an 8.5 pt caption line that fit the figure's width."""
-    return max(40, int(13.5 * float(fig.get_figwidth())))
-
-
-def _publish(tmp: str | Path, out: Path) -> None:
-    """Give a finished temp file the usual permissions (mkstemp makes 0600) and rename it."""
-    mask = os.umask(0)
-    os.umask(mask)
-    os.chmod(tmp, 0o666 & ~mask)
-    os.replace(tmp, out)
+        pdf = _compile(source, folder)
+    return pdf, source, metrics_csv(metrics)
 
 
 def build_report(
@@ -332,12 +177,13 @@ def build_report(
     *,
     gallery: str | Path | None = None,
 ) -> ReportBuild:
-    """Build every section and write the PDF atomically.
+    """Build every section and write the PDF and its metrics CSV atomically.
 
     Parameters
     ----------
     out : path
-        The PDF to write (its folder is created).
+        The PDF to write (its folder is created); ``report-metrics.csv`` is written
+        beside it.
     config : ReportConfig
     gallery : path, optional
         Also write the gallery PNGs (:mod:`comparisons.figures._gallery`) into this folder.
@@ -346,8 +192,6 @@ def build_report(
     -------
     ReportBuild
     """
-    from matplotlib.backends.backend_pdf import PdfPages
-
     from ..figures import figure_style
 
     t0 = time.perf_counter()
@@ -355,43 +199,27 @@ def build_report(
     out = Path(out)
     if out.exists() and out.is_dir():
         raise ReportError(f"{out}: is a folder; give the PDF file to write, e.g. {out}/report.pdf")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.name == METRICS_CSV:
+        raise ReportError(f"{out}: this name is taken by the metrics table; name the PDF otherwise")
     ctx = ReportContext(config)
-    texts: list[str] = []
     with figure_style():
         sections = _build_sections(ctx)
         if not sections:
             raise ReportError("no section matches; nothing to report")
-        if gallery is not None:  # before the PDF adds its figure captions
+        if gallery is not None:
             from ..figures import write_gallery
 
             write_gallery(sections, gallery)
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".pdf", dir=out.parent)
-        os.close(fd)
-        try:
-            meta = {
-                "Title": "centroid-fe report",
-                "Author": "centroid-fe",
-                "Subject": "Sections: " + "; ".join(s.title for s in sections),
-                "Keywords": "; ".join(s.title for s in sections),
-                "Creator": "centroid-fe report (matplotlib PdfPages)",
-            }
-            with PdfPages(tmp, metadata=meta) as pdf:
-                pages = _Pages(pdf, texts)
-                _front_page(pages, sections, config)
-                fig_no = [1]
-                for n, s in enumerate(sections, 1):
-                    _section_pages(pages, n, s, fig_no)
-                pages.flush()
-            _publish(tmp, out)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        t1 = time.perf_counter()
+        pdf, source, csv = _typeset(sections, config)
+        ctx.timings["typeset"] = time.perf_counter() - t1
+    write_outputs(out.parent, {out.name: bytes_writer(pdf), METRICS_CSV: bytes_writer(csv)})
     build = ReportBuild(
         path=out,
         sections=sections,
-        pages=pages.pages,
-        texts=texts,
+        pages=_page_count(pdf),
+        source=source,
+        metrics=out.parent / METRICS_CSV,
         seconds=time.perf_counter() - t0,
         timings=ctx.timings,
     )

@@ -36,6 +36,8 @@ __all__ = [
     "NEAR_RADIUS",
     "fmt",
     "holds",
+    "MISSING",
+    "NEVER",
 ]
 
 #: Modules imported before a build so that they can register more sections.
@@ -87,7 +89,7 @@ class Section:
     ----------
     title : str
     claim : str
-        What the paper claims (and what SPEC 6 says must show).
+        What the paper claims (and what the section must show).
     figures : list of Figure
     tables : list of Table
     verdict : bool or None
@@ -328,10 +330,22 @@ def _scene_parameters(scene: Any, *, tiny: bool = False) -> str:
 # ------------------------------------------------------------------ helpers
 
 
-def fmt(value: Any, digits: int = 3) -> str:
-    """Compact number formatting for tables (``-`` for None/NaN)."""
+#: What :func:`fmt` prints for a missing value (None or NaN) unless told otherwise.
+MISSING = "\u2014"
+
+#: ``fmt(step, missing=NEVER)``: an event (a split, a break) that did not happen.
+NEVER = "not reached"
+
+
+def fmt(value: Any, digits: int = 3, *, missing: str = MISSING) -> str:
+    """Compact number formatting for tables and prose.
+
+    A missing value (None or NaN) prints as ``missing`` (an em dash by default,
+    :data:`NEVER` for an event that did not happen), never as ``None`` or ``nan``;
+    infinities as ``∞``.
+    """
     if value is None:
-        return "-"
+        return missing
     if isinstance(value, bool | np.bool_):
         return "yes" if value else "no"
     if isinstance(value, int | np.integer):
@@ -339,7 +353,7 @@ def fmt(value: Any, digits: int = 3) -> str:
     if isinstance(value, float | np.floating):
         v = float(value)
         if not np.isfinite(v):
-            return "-" if np.isnan(v) else str(v)
+            return missing if np.isnan(v) else ("\u221e" if v > 0 else "\u2212\u221e")
         if v == 0:
             return "0"
         if 1e-3 <= abs(v) < 1e4:

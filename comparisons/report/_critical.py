@@ -25,7 +25,7 @@ STUDY_ARRAYS = ("delta", "thresholds", "t_open", "duration", "split_step")
 
 def critical_study(ctx: ReportContext, model: Any, steps: int):
     """Bisection to 1e-4, refined bisection, plateau study; cached as JSON by content hash."""
-    from discrete.crack import (
+    from discrete.crack_study import (
         CriticalSearch,
         GrowthFit,
         PlateauStudy,

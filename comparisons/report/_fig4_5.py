@@ -251,8 +251,8 @@ def fig5_static(ctx: ReportContext) -> Section:
         claim=(
             "Paper Fig 4 (a-d) and Fig 5: the Cauchy (first-gradient) continuum and the FNI "
             "lattice lose boundary convexity around a pulled vertex; the second-gradient "
-            "continuum and the SNI lattice do not. Static counterpart (SPEC 6 b): left and bottom "
-            "fictitious frames held (clamped edges in FE), the vertex pulled and held, "
+            "continuum and the SNI lattice do not. Static counterpart, computed here: left and "
+            "bottom fictitious frames held (clamped edges in FE), the vertex pulled and held, "
             "equilibrium."
         ),
         figures=[
@@ -280,7 +280,7 @@ def fig5_static(ctx: ReportContext) -> Section:
                 ["shape", "defect near vertex", "defect global", "FE error est."],
                 rows,
                 note="FE shapes are the images of the lattice's boundary nodes under the FE "
-                "displacement (SPEC 5: same material points on both sides).",
+                "displacement, so both sides are compared at the same material points.",
             ),
             Table(
                 f"Shape errors relative to U = {fmt(U)} a",

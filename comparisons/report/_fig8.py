@@ -67,8 +67,9 @@ def fig8_overlay(ctx: ReportContext) -> Section:
                 ["pair", "rms / U", "max / U", "Hausdorff / U", "FE error est. (rms)"],
                 rows,
                 note="Hausdorff: between the deformed boundary polylines of the same boundary "
-                "nodes (SPEC 5). Both lattices share nodes and load, so each is compared with "
-                "every continuum; FE error estimate = |rms(L) - rms(L+1)| against the model's "
+                "nodes (the same material points on both sides). Both lattices share nodes and "
+                "load, so each is compared with every continuum; FE error estimate = "
+                "|rms(L) - rms(L+1)| against the model's "
                 "own scene's lattice.",
             )
         ],

@@ -1,4 +1,4 @@
-"""The report's sections for the fracture rows of the catalogue (SPEC 6, Fig 13-18).
+"""The report's sections for the fracture rows of the catalogue (Fig 13-18 of the paper).
 
 Registered on import through the hook of :mod:`comparisons.report` (orders
 130-180). Each builder runs the shipped fracture scenes through the report's
@@ -23,7 +23,7 @@ from ..figures import (
     crack_snapshots_figure,
     plateau_figure,
 )
-from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import NEVER, Figure, ReportContext, Section, Table, fmt, register_section
 from ._critical import critical_study, digits
 from ._rules import (
     BALANCE_TOL,
@@ -201,8 +201,9 @@ def fig14_15(ctx: ReportContext) -> Section:
         verdict=rule.holds,
         verdict_text=(
             "Rule: fig14 keeps one component to the end of its run, fig15 splits. Measured: "
-            f"fig14 split step {outcome['fig14-crack-stable'].split_step}, "
-            f"fig15 split step {outcome['fig15-crack-split'].split_step}; the outcome "
+            f"fig14 split step {fmt(outcome['fig14-crack-stable'].split_step, missing=NEVER)}, "
+            f"fig15 split step {fmt(outcome['fig15-crack-split'].split_step, missing=NEVER)}; "
+            "the outcome "
             f"changes at s_c = {crit.threshold:.5f}."
         ),
         parameters=ctx.parameters(ctx.scene("fig14-crack-stable"), ctx.scene("fig15-crack-split")),
@@ -269,7 +270,8 @@ def fig16_17(ctx: ReportContext) -> Section:
         verdict_text=(
             "Rule: the body stays whole and no bond breaks in the second half of the run "
             f"(stable crack), and |(E_b + E^D crack) / E^D notched - 1| < {BALANCE_TOL}. "
-            f"Measured: last break at step {last} of {rec.t}, split {h.split_step}, "
+            f"Measured: last break at step {fmt(last, missing=NEVER)} of {rec.t}, "
+            f"split {fmt(h.split_step, missing=NEVER)}, "
             f"balance {fmt(g.balance_notched, 4)} (against the unnotched body "
             f"{fmt(g.balance_sum, 4)}: the defects alone remove "
             f"{fmt(1 - g.energy_notched / g.energy_unbroken, 3)} of the DEE); "
@@ -389,7 +391,8 @@ def fig18(ctx: ReportContext) -> Section:
             f"the loading ({t_stop} steps); the DEE varies by < {FLAT:.0%} over it; after the "
             f"opening it falls below {OPEN_DROP:.0%} within {OPEN_WITHIN} steps. Measured: "
             f"s_c - s_f = {fmt(fine.stable - s_f)}, plateau {fmt(p.duration)} steps (opening "
-            f"{p.t_open}, split {h.split_step}), variation {fmt(var)}, drop to {fmt(drop)}. "
+            f"{fmt(p.t_open, missing=NEVER)}, split {fmt(h.split_step, missing=NEVER)}), "
+            f"variation {fmt(var)}, drop to {fmt(drop)}. "
             + (
                 f"Growth: {fit.best} fits better (rms {fmt(fit.rms_logarithmic)} vs "
                 f"{fmt(fit.rms_power)}), {fmt(fit.logarithmic[1] * np.log(10), 3)} steps "

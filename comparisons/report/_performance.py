@@ -1,4 +1,4 @@
-"""Report section: the latest benchmark and stress results (issue 6).
+"""Report section: the latest benchmark and stress results.
 
 The benchmarks (``centroid-fe bench``) and the long stability studies
 (``centroid-fe stress``) take far longer than the report may, so the report
@@ -105,7 +105,8 @@ def performance(ctx: ReportContext) -> Section:
     return Section(
         title=TITLE,
         claim=(
-            "SPEC 8 and issue 6: the kernel runs at the speed of a plain C sweep, FE results are "
+            "Performance goals of this toolkit: the kernel runs at the speed of a plain C "
+            "sweep, FE results are "
             "reported with time against error, and the solvers stay finite and accurate under "
             "extreme inputs. The numbers come from `centroid-fe bench` and `centroid-fe stress`, "
             "which this report reads but does not run (they take longer than the report may)."

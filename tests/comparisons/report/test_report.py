@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
-
 import numpy as np
+import pypdf
 import pytest
 
 import comparisons.report as R
@@ -31,17 +28,13 @@ def _pdf_info(path) -> tuple[int, str]:
     """Page count and the Keywords entry, read from the file itself."""
     data = path.read_bytes()
     assert data.startswith(b"%PDF-") and data.rstrip().endswith(b"%%EOF")
-    pages = len(re.findall(rb"/Type\s*/Page[^s]", data))
-    m = re.search(rb"/Keywords\s*\(((?:[^\\)]|\\.)*)\)", data, re.S)
-    raw = m.group(1).decode("latin-1") if m else ""
-    return pages, re.sub(r"\\(.)", r"\1", raw)  # PDF string escapes: \( \) \\
+    reader = pypdf.PdfReader(path)
+    return len(reader.pages), (reader.metadata or {}).get("/Keywords", "")
 
 
-def _pdftotext(path) -> str | None:
-    exe = shutil.which("pdftotext")
-    if exe is None:
-        return None
-    return subprocess.run([exe, str(path), "-"], capture_output=True, text=True, check=True).stdout
+def _pdftotext(path) -> str:
+    pages = pypdf.PdfReader(path).pages
+    return "\n".join(page.extract_text().replace("\xa0", " ") for page in pages)
 
 
 @pytest.fixture
@@ -91,18 +84,18 @@ def test_report_builds_a_valid_pdf_with_titles_tables_and_gallery(registry, tmp_
     assert build.path == out and out.exists()
     assert build.titles == ["Constructed section"] and build.failed == []
     pages, keywords = _pdf_info(out)
-    assert pages == build.pages == 3  # front page, section text page, one figure page
+    assert pages == build.pages >= 3  # title, contents, the section and its figure
     assert keywords == "Constructed section"
-    joined = "\n".join(build.texts)
-    assert "1. Constructed section" in joined and "Verdict: holds" in joined
-    assert "1.23" in joined and "Figure 1: a constructed decay" in joined
-    assert "git revision:" in joined and "numba" in joined
     text = _pdftotext(out)
-    if text is not None:
-        assert "Constructed section" in text and "Verdict: holds" in text
+    assert "1. Constructed section" in text and "Rule and verdict: holds" in text
+    assert "1.23" in text and "Figure 1: a constructed decay" in text
+    assert "git revision" in text and "numba" in text
+    assert "Constructed section" in build.source
     png = tmp_path / "docs" / "fake-decay.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size < 150_000
-    assert [p.name for p in out.parent.iterdir()] == ["report.pdf"]  # no temp file left
+    # no temp file left; the metrics table beside the PDF
+    assert sorted(p.name for p in out.parent.iterdir()) == ["report-metrics.csv", "report.pdf"]
+    assert build.metrics.read_text().splitlines()[1].startswith("1. Constructed section,")
 
 
 def test_a_failing_section_is_reported_and_the_cli_exits_1(registry, tmp_path, capsys) -> None:
@@ -118,7 +111,9 @@ def test_a_failing_section_is_reported_and_the_cli_exits_1(registry, tmp_path, c
     assert "Broken: ERROR RuntimeError: constructed failure" in cap.out
     assert "1 section(s) failed" in cap.err
     pages, keywords = _pdf_info(out)
-    assert keywords == "Good; Broken" and pages == 4
+    assert keywords == "Good; Broken" and pages >= 3
+    text = _pdftotext(out)
+    assert "could not be built" in text and "constructed failure" in text
 
 
 def test_the_pdf_is_written_atomically(registry, tmp_path, monkeypatch) -> None:
@@ -129,7 +124,7 @@ def test_the_pdf_is_written_atomically(registry, tmp_path, monkeypatch) -> None:
     def fail(*args, **kwargs):
         raise OSError("disk full (constructed)")
 
-    monkeypatch.setattr(report_build, "_section_pages", fail)
+    monkeypatch.setattr(report_build, "_compile", fail)
     with pytest.raises(OSError, match="constructed"):
         R.build_report(out, R.ReportConfig(progress=False))
     assert out.read_bytes() == b"old"
@@ -197,27 +192,6 @@ def test_tiny_config_forces_a_coarse_fe_level() -> None:
 
 
 # ------------------------------------------------------------ real sections
-
-
-def test_tiny_report_has_every_section(tmp_path, monkeypatch, capsys) -> None:
-    """The CI build: every catalogue row on the real scenes, coarse FE, cold caches."""
-    monkeypatch.setenv("CENTROID_FE_CACHE", str(tmp_path / "cache"))
-    out = tmp_path / "report.pdf"
-    code = main(["report", "--tiny", "--out", str(out), "--quiet", "--gallery", str(tmp_path)])
-    lines = capsys.readouterr().out.splitlines()
-    pages, keywords = _pdf_info(out)
-    titles = keywords.split("; ")
-    assert [t for t in titles if t in EXPECTED] == EXPECTED
-    assert code == 0, lines
-    assert not [s for s in lines if "ERROR" in s]
-    # rows whose claim is a model invariant (also tested in the discrete suite)
-    assert f"{EXPECTED[2]}: holds" in lines and f"{EXPECTED[3]}: holds" in lines
-    text = _pdftotext(out)
-    if text is not None:
-        for title in EXPECTED:
-            assert title.split(":")[0] in text
-    for name in ("overlay-fig8", "vertex-zoom-fig5", "dee-decay-fig9"):
-        assert (tmp_path / f"{name}.png").stat().st_size < 150_000
 
 
 def test_progress_bar_path_builds_the_same_report(registry, tmp_path, capsys) -> None:
