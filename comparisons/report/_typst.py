@@ -66,7 +66,7 @@ class FigureFile:
 
 #: Text block of A4 with 2 cm margins, in inches; figures are scaled into it.
 _TEXT_WIDTH_IN = (210 - 40) / 25.4
-_MAX_FIG_HEIGHT_IN = 0.62 * (297 - 40) / 25.4
+_MAX_FIG_HEIGHT_IN = 0.42 * (297 - 40) / 25.4
 
 _PREAMBLE = r"""#set document(title: "centroid-fe report", author: "centroid-fe",
   keywords: (KEYWORDS))
@@ -76,7 +76,6 @@ _PREAMBLE = r"""#set document(title: "centroid-fe report", author: "centroid-fe"
 #set heading(numbering: "1.")
 #show heading.where(level: 1): set text(size: 13pt)
 #show figure.where(kind: table): set figure.caption(position: top)
-#show figure.where(kind: table): set block(breakable: true)
 #set figure(gap: 0.6em)
 #show figure.caption: set text(size: 9pt)
 #set table(inset: (x: 4pt, y: 2.5pt), stroke: 0.4pt + luma(160))
@@ -176,36 +175,32 @@ def parameter_rows(parameters: str) -> tuple[list[list[str]], list[str]]:
 
 
 def _parameters_markup(parameters: str) -> str:
+    """The scene parameters as one table: a row per parameter, a column per scene.
+
+    A value shared by every scene is printed once across the scene columns.
+    """
     rows, other = parameter_rows(parameters)
     out = ["*Scene parameters.* "]
     if other:
         out.append(escape("; ".join(other)) + "\n")
-    if rows:
-        # two (parameter, value) pairs per row, the scene as a spanning row when it changes
-        cells: list[str] = []
-        scene = None
-        pending: list[str] = []
-
-        def flush() -> None:
-            if pending:
-                cells.extend(pending + ["[]", "[]"] * ((4 - len(pending)) // 2))
-                pending.clear()
-
-        for s, k, v in rows:
-            if s != scene:
-                flush()
-                scene = s
-                cells.append(f"table.cell(colspan: 4)[*{escape(s)}*]")
-            pending += [_cell(k), f"[#raw({_typst_string(v)})]"]
-            if len(pending) == 4:
-                flush()
-        flush()
-        out.append(
-            "\n#text(size: 7.5pt, table(columns: (auto, 1fr, auto, 1fr), stroke: none,\n  "
-            + ", ".join(cells)
-            + "\n))\n"
-        )
-    return "".join(out)
+    if not rows:
+        return "".join(out)
+    scenes = list(dict.fromkeys(s for s, _, _ in rows))
+    values: dict[str, dict[str, str]] = {}
+    for s, k, v in rows:
+        values.setdefault(k, {})[s] = v
+    cells = ["[]", *(f"[*{escape(s)}*]" for s in scenes)]
+    for key, by_scene in values.items():
+        cells.append(_cell(key))
+        got = [by_scene.get(s) for s in scenes]
+        if len(scenes) > 1 and len(set(got)) == 1:
+            cells.append(f"table.cell(colspan: {len(scenes)})[#raw({_typst_string(got[0])})]")
+        else:
+            cells += [f"[#raw({_typst_string(v)})]" if v is not None else "[]" for v in got]
+    return "".join(out) + (
+        f"\n#text(size: 7pt, table(columns: {len(scenes) + 1}, stroke: none, "
+        "inset: (x: 3pt, y: 1.5pt),\n  " + ", ".join(cells) + "\n))\n"
+    )
 
 
 def _typst_string(text: str) -> str:
@@ -328,5 +323,8 @@ def document(
         "beside this PDF.\n\n"
     )
     widths = "(auto, 1fr, 1.6fr, auto, auto)" if len(metrics.columns) == 5 else None
+    # the only table long enough to run over pages
+    out.append("#[\n#show figure: set block(breakable: true)\n")
     out.append(table_markup(metrics, "tab-metrics", size="7.5pt", columns=widths))
+    out.append("]\n")
     return "".join(out)
