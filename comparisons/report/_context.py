@@ -99,7 +99,7 @@ class Section:
     parameters : str
         The scene parameters (and any change the report made to them).
     summary : dict
-        A few headline numbers for the front page, ``{name: value}``.
+        A few headline numbers for the summary table, ``{name: value}``.
     error : str or None
         Set when the builder failed.
     """
