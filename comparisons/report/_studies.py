@@ -46,7 +46,7 @@ def study_folder(ctx: ReportContext, name: str) -> tuple[Path | None, str]:
     return small, f"small grid run by the report; the full one: `centroid-fe sweep {name}`"
 
 
-@register_section(300, "Parameter studies: phase diagram, plateau growth, size convergence")
+@register_section(290, "Parameter studies: phase diagram, plateau growth, size convergence")
 def parameter_studies(ctx: ReportContext) -> Section:
     from ..sweep import sweep_result
 

@@ -218,7 +218,7 @@ def test_cli_compare_runs_uncached_when_the_cache_root_is_a_file(tmp_path, monke
     args = ["compare", str(scene_file(tmp_path, VERTEX)), "--out", str(out), "--no-figures"]
     with caplog.at_level(logging.WARNING, logger="comparisons.engine._store"):
         assert main(args) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["compare.npz", "metrics.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["compare.npz", "fe_cauchy.npz", "metrics.json"]
     (msg,) = [r.getMessage() for r in caplog.records if r.name == "comparisons.engine._store"]
     assert "continuing without caching" in msg and root.read_text() == ""
 

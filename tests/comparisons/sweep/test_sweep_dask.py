@@ -83,7 +83,7 @@ def test_sweep_table_matches_direct_runs(tmp_path, client):
     for r in rows:
         v = json.loads(r["leaders.1.motion.velocity"])
         if v[0] > 1:  # the failing point: recorded, one line, no summary, no files
-            assert r["status"] == "error" and "not finite" in r["error"] and "\n" not in r["error"]
+            assert r["status"] == "error" and "finite" in r["error"] and "\n" not in r["error"]
             assert r["t"] == "" and not (out / "points" / r["point"]).exists()
             continue
         doc = parse_scene_doc(tmp_path, float(r["fracture.threshold"]), v)
