@@ -1,4 +1,4 @@
-"""Time stepping of a :class:`Model` (SPEC 2.3, 2.4): the thin shell around the kernel.
+"""Time stepping of a :class:`Model` (time steps and fracture): the thin shell around the kernel.
 
 :func:`simulate` cuts the run into segments (between releases) and chunks
 (for progress reports and bounded memory), precomputes the leader
@@ -124,6 +124,21 @@ class Result:
     equilibrium_reached: bool | None
     timings: dict = field(default_factory=dict)
     state: np.ndarray | None = None
+
+    def __repr__(self) -> str:
+        """One line: lattice shape, final time, last recorded DEE, broken bonds (no arrays)."""
+        shape = "x".join(str(n) for n in np.shape(self.positions)[:-1])
+        parts = [f"shape={shape}", f"t={self.t}"]
+        if self.energy is not None and len(self.energy):
+            parts.append(f"dee={float(self.energy[-1]):.6g}")
+        parts.append(f"broken={len(self.broken)}")
+        if self.split:
+            parts.append("split")
+        if self.equilibrium_reached is not None:
+            parts.append(f"equilibrium_reached={self.equilibrium_reached}")
+        if self.trajectory_steps is not None:
+            parts.append(f"frames={len(self.trajectory_steps)}")
+        return f"Result({', '.join(parts)})"
 
 
 def _check_args(steps, until_equilibrium, tol, max_steps, record, every) -> tuple[int, bool]:
@@ -284,7 +299,7 @@ def simulate(
     progress: Callable[[int, int], None] | None = None,
     chunk: int | None = None,
 ) -> Result:
-    """Run the centroid model in time (SPEC 2.3, with fracture 2.4).
+    """Run the centroid model in time (docs/model.md, "One time step" and "Fracture").
 
     Parameters
     ----------
