@@ -6,17 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from ._args import positive_int
+
 __all__ = ["add_parser", "run"]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1 (got {n})")
-    return n
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -40,12 +32,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="animation file, .gif or .mp4 (default DIR/animation.gif)",
     )
     p.add_argument(
-        "--fps", metavar="N", type=_positive_int, default=10, help="frames per second (10)"
+        "--fps", metavar="N", type=positive_int, default=10, help="frames per second (10)"
     )
     p.add_argument(
         "--dpi",
         metavar="N",
-        type=_positive_int,
+        type=positive_int,
         default=80,
         help="resolution of the 6.4 x 4.8 inch frames (80: 512 x 384 pixels)",
     )

@@ -118,12 +118,34 @@ def _pdf_writer(fig):
     return bytes_writer(buf.getvalue())
 
 
+def crack_files(scene, result, doc: dict, h) -> dict:
+    """``{"crack.json": writer, "crack.npz": writer}`` of a crack analysis (provenance stamped)."""
+    from ..io import json_writer, npz_writer
+    from ..provenance import provenance
+
+    arrays = {
+        "steps": h.steps,
+        "broken_count": h.broken_count,
+        "load_broken_count": h.load_broken_count,
+        "length": h.length,
+        "tip": h.tip,
+        "components": h.components,
+        "energy": np.asarray(result.energy, dtype=float),
+        "broken": np.asarray(result.broken, dtype=np.int64),
+        "broken_step": np.asarray(result.broken_step, dtype=np.int64),
+        "broken_energy": np.asarray(result.broken_energy, dtype=float),
+    }
+    return {
+        "crack.json": json_writer({**doc, "provenance": provenance(scene.raw)}),
+        "crack.npz": npz_writer(arrays),
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     import discrete
 
     from ..errors import RunFailed, UserError
-    from ..io import check_output_dir, json_writer, npz_writer, write_outputs
-    from ..provenance import provenance
+    from ..io import check_output_dir, write_outputs
     from ..scenes import load_scene
 
     scene = load_scene(args.scene)
@@ -149,20 +171,7 @@ def run(args: argparse.Namespace) -> int:
     except CrackError as e:
         raise UserError(f"{scene.source or scene.name}: --side: {e}") from e
     doc, h = rep["doc"], rep["history"]
-    arrays = {
-        "steps": h.steps,
-        "broken_count": h.broken_count,
-        "load_broken_count": h.load_broken_count,
-        "length": h.length,
-        "tip": h.tip,
-        "components": h.components,
-        "energy": np.asarray(result.energy, dtype=float),
-        "broken": np.asarray(result.broken, dtype=np.int64),
-        "broken_step": np.asarray(result.broken_step, dtype=np.int64),
-        "broken_energy": np.asarray(result.broken_energy, dtype=float),
-    }
-    doc["provenance"] = provenance(scene.raw)
-    files = {"crack.json": json_writer(doc), "crack.npz": npz_writer(arrays)}
+    files = crack_files(scene, result, doc, h)
     if args.figures:
         files.update(_figures(scene, result, doc))
     write_outputs(out, files)

@@ -7,19 +7,11 @@ import logging
 import sys
 from pathlib import Path
 
+from ._args import positive_int
+
 __all__ = ["add_parser", "run"]
 
 logger = logging.getLogger(__name__)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1 (got {n})")
-    return n
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -43,7 +35,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--steps",
         metavar="N",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="run exactly N time steps instead of the scene's [run] (e.g. a quick check)",
     )

@@ -6,17 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from ._args import positive_int
+
 __all__ = ["add_parser", "run"]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1 (got {n})")
-    return n
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -44,7 +36,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     group.add_argument(
         "--workers",
         metavar="N",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="worker processes of the local cluster (default: the number of cores)",
     )
@@ -57,7 +49,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--batch",
         metavar="N",
-        type=_positive_int,
+        type=positive_int,
         default=1,
         help="points per task (default 1); batch small points so the per-task overhead "
         "does not dominate",

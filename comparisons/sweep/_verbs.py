@@ -33,8 +33,6 @@ import io
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-
 __all__ = ["RUN_COLUMNS", "CRACK_COLUMNS", "summary_columns", "execute_point"]
 
 RUN_COLUMNS = ("t", "dee", "broken", "split", "split_step")
@@ -124,10 +122,8 @@ def _compare(scene: Any) -> tuple[dict, dict]:
 def _crack(scene: Any) -> tuple[dict, dict]:
     import discrete
 
-    from ..cli.crack import crack_report
+    from ..cli.crack import crack_files, crack_report
     from ..errors import RunFailed
-    from ..io import json_writer, npz_writer
-    from ..provenance import provenance
 
     rs = scene.run
     record = tuple(sorted(set(rs.record) | {"final", "energy", "broken"}))
@@ -153,20 +149,7 @@ def _crack(scene: Any) -> tuple[dict, dict]:
         "plateau.quiet": plateau["quiet"],
         "dee": doc["final_dee"],
     }
-    arrays = {
-        "steps": h.steps,
-        "broken_count": h.broken_count,
-        "load_broken_count": h.load_broken_count,
-        "length": h.length,
-        "tip": h.tip,
-        "components": h.components,
-        "energy": np.asarray(result.energy, dtype=float),
-        "broken": np.asarray(result.broken, dtype=np.int64),
-        "broken_step": np.asarray(result.broken_step, dtype=np.int64),
-        "broken_energy": np.asarray(result.broken_energy, dtype=float),
-    }
-    doc["provenance"] = provenance(scene.raw)
-    files = {"crack.json": json_writer(doc), "crack.npz": npz_writer(arrays)}
+    files = crack_files(scene, result, doc, h)
     return columns, _materialise(files)
 
 
