@@ -77,6 +77,62 @@ def corner_scene(L: int, r: int, block: int, u_rel: float, *, tolerance: float =
     return parse_scene(doc)
 
 
+#: the geometries: one patch per leader (the toolkit's mapping), or one per corner block
+GEOMETRIES = ("leaders", "block")
+#: smallest fitted patch of a block with more than one leader: at ``patch = 0`` its
+#: edge leaders' patches would be segments, which the homogenized model refuses
+PATCH_MIN = 0.01
+
+
+def _objective_class():
+    """:class:`comparisons.identify.Objective` with the corner geometry's two adjustments."""
+    from dataclasses import dataclass, replace
+
+    from comparisons.identify import Objective
+
+    @dataclass
+    class CornerObjective(Objective):
+        #: the continuum patch half-width is ``shift + patch`` (block geometry)
+        shift: float = 0.0
+        patch_min: float = 0.0
+
+        def bounds(self, p):
+            lo, hi = super().bounds(p)
+            return (max(lo, self.patch_min), hi) if p.name == "patch" else (lo, hi)
+
+        def spec_at(self, values):
+            spec = super().spec_at(values)
+            return replace(spec, patch=spec.patch + self.shift) if self.shift else spec
+
+    return CornerObjective
+
+
+def corner_objective(L, r, b, names, *, geometry, u_rel, tolerance, cache):
+    """The identification objective of the corner scene in ``geometry``.
+
+    ``leaders``: the corner scene itself, one patch per leader. ``block``: the
+    target is still that scene's equilibrium, but the continuum is the scene with
+    only the two corner nodes as leaders, whose patch (reaching the two domain
+    edges) is ``[-a/2, (b - 1 + patch) a]^2``: one rigid square per block whose
+    edge lies ``patch a`` beyond the last leader node.
+    """
+    from comparisons.engine import run_discrete
+    from comparisons.identify import parameters_for
+
+    if geometry not in GEOMETRIES:
+        raise ValueError(f"geometry {geometry!r} unknown; pick one of {GEOMETRIES}")
+    scene = corner_scene(L, r, b, u_rel, tolerance=tolerance)
+    params = parameters_for("homogenized", list(names), scene.name)
+    cls = _objective_class()
+    if geometry == "leaders":
+        return cls(scene, "homogenized", params, cache, patch_min=PATCH_MIN if b > 1 else 0.0)
+    state = run_discrete(scene)
+    target = np.asarray(state.positions, dtype=float).reshape(-1, 2)
+    target = target - scene.model.lattice.reference().reshape(-1, 2)
+    corners = corner_scene(L, r, 1, u_rel, tolerance=tolerance)
+    return cls(corners, "homogenized", params, cache, target=target, shift=float(b - 1))
+
+
 def carried(sizes: Sequence[int], values: Sequence[float], L: int) -> tuple[float, float, float]:
     """``(v(L), v_inf, c)`` of the least-squares fit ``v = v_inf + c / L`` over ``sizes``."""
     x = 1.0 / np.asarray(sizes, dtype=float)
@@ -132,6 +188,7 @@ def identified_geometry(
     level: int | None = None,
     cache=True,
     rate=None,
+    geometry: str = "leaders",
 ) -> dict:
     """Identify the corner geometry at ``identify_sizes``, carry it to the other ``sizes``.
 
@@ -159,6 +216,8 @@ def identified_geometry(
         geometries and a rerun of the study cost nothing with it.
     rate : callable ``(sizes, errors) -> float or None``
         The observed-rate fit.
+    geometry : str
+        ``"leaders"`` or ``"block"`` (see :func:`corner_objective`).
 
     Returns
     -------
@@ -173,14 +232,14 @@ def identified_geometry(
         ``rate_rms_fixed``.
     """
     from comparisons.engine import FECache
-    from comparisons.identify import Objective, identify, parameters_for
+    from comparisons.identify import fit
 
     if cache is True:
         cache = FECache()
     elif cache is False:
         cache = None
     sizes = [int(s) for s in sizes]
-    out: dict = {"model": "homogenized", "orders": {}}
+    out: dict = {"model": "homogenized", "geometry": geometry, "orders": {}}
     for r in orders:
         per_fit = {}
         for names in fits:
@@ -201,16 +260,11 @@ def identified_geometry(
             }  # fmt: skip
             for L in sizes:
                 t0 = time.perf_counter()
-                scene = corner_scene(L, r, block(L), u_rel, tolerance=tolerance)
+                obj = corner_objective(L, r, block(L), names, geometry=geometry, u_rel=u_rel,
+                                       tolerance=tolerance, cache=cache)  # fmt: skip
                 if L in fitted:
-                    ident = identify(
-                        scene, "homogenized", names, cache=cache, tolerance=tolerance, level=level
-                    )
+                    ident = fit(obj, tolerance=tolerance, level=level)
                     values = tuple(ident.parameters[n] for n in names)
-                    obj = Objective(
-                        scene, "homogenized", parameters_for("homogenized", names, scene.name),
-                        cache=cache,
-                    )  # fmt: skip
                     row = {
                         "rms": ident.rms,
                         "rms_finer": obj.rms(values, ident.level + 1),
@@ -226,10 +280,6 @@ def identified_geometry(
                         rows["notes"][str(L)] = list(ident.notes)
                     source = "identified"
                 else:
-                    obj = Objective(
-                        scene, "homogenized", parameters_for("homogenized", names, scene.name),
-                        cache=cache,
-                    )  # fmt: skip
                     known = [i for i, s in enumerate(rows["source"]) if s == "identified"]
                     values = tuple(
                         carried([rows["L"][i] for i in known],

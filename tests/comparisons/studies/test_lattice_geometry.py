@@ -105,3 +105,23 @@ def test_highlights_quote_the_identified_rate(toy):
     h = highlights({"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}})
     assert h["lattice_rate_rms_r1"] == 0.8
     assert h["lattice_rate_rms_r1_patch_identified"] == toy["orders"]["1"]["patch"]["rate_rms"]
+
+
+def test_block_geometry_is_one_square_per_corner_beyond_the_last_leader(tmp_path):
+    cache = FECache(tmp_path)
+    kw = {"u_rel": ls.U_REL, "tolerance": 1e-3, "cache": cache}
+    block = lg.corner_objective(12, 1, 2, ["patch"], geometry="block", **kw)
+    setup = block.setup((0.25,))
+    [low] = [p for p in setup.problem.loads if p.centre == (0.0, 0.0)]
+    assert patch_box(low, setup.problem.domain) == (-0.5, 1.25, -0.5, 1.25)
+    leaders = lg.corner_objective(12, 1, 2, ["patch"], geometry="leaders", **kw)
+    assert np.array_equal(block.target, leaders.target)  # the same lattice is fitted
+    assert leaders.bounds(leaders.params[0])[0] == lg.PATCH_MIN  # no segment patches
+    # at patch 0.5 both geometries cover the same cells: the same continuum up to the mesh
+    a, b = block.rms((0.5,), 0), leaders.rms((0.5,), 0)
+    assert a == pytest.approx(b, rel=0.05)
+    # one leader per corner: the two geometries are the same problem
+    one = [lg.corner_objective(8, 1, 1, ["patch"], geometry=g, **kw) for g in lg.GEOMETRIES]
+    assert one[0].rms((0.1,), 0) == pytest.approx(one[1].rms((0.1,), 0), rel=1e-12)
+    with pytest.raises(ValueError, match="geometry"):
+        lg.corner_objective(8, 1, 1, ["patch"], geometry="cells", **kw)
