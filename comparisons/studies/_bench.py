@@ -142,9 +142,10 @@ def highlights(doc: dict) -> dict:
     if lat:
         for r, rows in lat["orders"].items():
             h[f"lattice_rate_rms_r{r}"] = rows["rate_rms"]
-        for r, per_fit in (lat.get("identified") or {}).get("orders", {}).items():
-            for key, rows in per_fit.items():
-                h[f"lattice_rate_rms_r{r}_{key}_identified"] = rows["rate_rms"]
+        for geometry, ident in (lat.get("identified") or {}).items():
+            for r, per_fit in ident["orders"].items():
+                for key, rows in per_fit.items():
+                    h[f"lattice_rate_rms_r{r}_{geometry}_{key}_identified"] = rows["rate_rms"]
     need = doc.get("needs")
     if need:
         for name, row in need["direct_vs_stepping"].items():

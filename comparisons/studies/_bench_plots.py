@@ -75,6 +75,18 @@ def _plot_fe(fig, data: dict) -> None:
         ax.legend(fontsize=7)
 
 
+def _identified_rows(ident: dict):
+    """``(colour index, r, label, rows)`` of every identified series, geometry by geometry."""
+    for geometry, res in ident.items():
+        for j, (r, per_fit) in enumerate(res["orders"].items()):
+            for key, rows in per_fit.items():
+                yield j, r, f"{geometry}: {key}", rows
+
+
+_MARKS = {"block: patch": "o", "block: patch+offset": "^", "leaders: patch": "D",
+          "leaders: patch+offset": "v"}  # fmt: skip
+
+
 def _plot_lattice(fig, data: dict) -> None:
     ident = data.get("identified") or {}
     ax = fig.add_subplot(1, 2 if ident else 1, 1)
@@ -86,47 +98,47 @@ def _plot_lattice(fig, data: dict) -> None:
             ax.loglog(sizes, rows["rms"], "o-", label=f"rms, {lab}")
             ax.loglog(sizes, rows["max"], "s--", label=f"max, r = {r}")
     # both geometries from the identified rows: same mesh, same U (the corner displacement)
-    marks = {"patch": "o-", "patch+offset": "^-"}
-    for j, (r, per_fit) in enumerate(ident.get("orders", {}).items()):
-        for n, (key, rows) in enumerate(per_fit.items()):
-            if n == 0:
-                rate = rows["rate_rms_fixed"]
-                tail = f" (rate {rate:.2f})" if rate is not None else ""
-                ax.loglog(rows["L"], rows["rms_fixed"], "s--", color=f"C{j}", mfc="none",
-                          label=f"r = {r}, fixed: patch 0.5{tail}")  # fmt: skip
-            rate = rows["rate_rms"]
+    drawn = set()
+    for j, r, label, rows in _identified_rows(ident):
+        if r not in drawn:
+            drawn.add(r)
+            rate = rows["rate_rms_fixed"]
             tail = f" (rate {rate:.2f})" if rate is not None else ""
-            ax.loglog(rows["L"], rows["rms"], marks.get(key, "x-"), color=f"C{j}",
-                      label=f"r = {r}, {key} identified{tail}")  # fmt: skip
+            ax.loglog(rows["L"], rows["rms_fixed"], "s--", color=f"C{j}", mfc="none",
+                      label=f"r = {r}, fixed: patch 0.5{tail}")  # fmt: skip
+        rate = rows["rate_rms"]
+        tail = f" (rate {rate:.2f})" if rate is not None else ""
+        ax.loglog(rows["L"], rows["rms"], _MARKS.get(label, "x") + "-", color=f"C{j}",
+                  label=f"r = {r}, {label} identified{tail}")  # fmt: skip
     ax.set_xlabel("lattice side L")
     ax.set_ylabel("rms |u_D - u_homogenized| / U" if ident else "|u_D - u_homogenized| / U")
     ax.set_title("lattice vs homogenized continuum", fontsize=9)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=5)
     if not ident:
         return
     ax = fig.add_subplot(1, 2, 2)
-    for j, (r, per_fit) in enumerate(ident["orders"].items()):
-        for key, rows in per_fit.items():
-            for name, values in rows["parameters"].items():
-                ls = "-" if name == "patch" else ":"
-                mk = "o" if key == "patch" else "^"
-                ax.plot(rows["L"], values, ls, color=f"C{j}", lw=0.8)
-                for L, v, src, iv in zip(rows["L"], values, rows["source"],
-                                         rows["interval"][name], strict=True):  # fmt: skip
-                    fill = f"C{j}" if src == "identified" else "none"
-                    if iv is not None:
-                        ax.errorbar([L], [v], yerr=[[v - iv[0]], [iv[1] - v]], color=f"C{j}",
-                                    lw=0.8, capsize=2)  # fmt: skip
-                    ax.plot([L], [v], mk, color=f"C{j}", mfc=fill, ms=5)
-                ax.plot([], [], ls + mk, color=f"C{j}", label=f"r = {r}: {name} ({key} fit)")
+    ticks = set()
+    for j, r, label, rows in _identified_rows(ident):
+        mk = _MARKS.get(label, "x")
+        for name, values in rows["parameters"].items():
+            ls = "-" if name == "patch" else ":"
+            ax.plot(rows["L"], values, ls, color=f"C{j}", lw=0.8)
+            for L, v, src, iv in zip(rows["L"], values, rows["source"],
+                                     rows["interval"][name], strict=True):  # fmt: skip
+                ticks.add(L)
+                if iv is not None:
+                    ax.errorbar([L], [v], yerr=[[v - iv[0]], [iv[1] - v]], color=f"C{j}",
+                                lw=0.8, capsize=2)  # fmt: skip
+                fill = f"C{j}" if src == "identified" else "none"
+                ax.plot([L], [v], mk, color=f"C{j}", mfc=fill, ms=5)
+            ax.plot([], [], ls + mk, color=f"C{j}", label=f"r = {r}: {name} ({label} fit)")
     ax.set_xscale("log", base=2)
-    ax.set_xticks(sorted({L for pf in ident["orders"].values() for rw in pf.values()
-                          for L in rw["L"]}))  # fmt: skip
+    ax.set_xticks(sorted(ticks))
     ax.get_xaxis().set_major_formatter("{x:g}")
     ax.set_xlabel("lattice side L (filled: identified, open: carried)")
     ax.set_ylabel("value, in units of a")
     ax.set_title("identified geometry", fontsize=9)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=5)
 
 
 def _plot_claim(fig, data: dict) -> None:

@@ -137,32 +137,36 @@ def pareto_front(models: dict) -> list[dict]:
     return front
 
 
-#: the lattice section's identified geometry per configuration: the sides each
-#: fitted set is fitted at, and one FE level for every size. Fitting is dozens
+#: the lattice section's identified geometry per configuration: per geometry
+#: (one patch per leader, one square per corner block) the sides each fitted
+#: set is fitted at, and one FE level for every size. Fitting is dozens
 #: of FE solves per side, and the level the tolerance would pick grows with L
 #: (the meshes scale with the domain, the patches with the lattice step), so the
 #: small sides are fitted on one affordable level and the geometry is carried
 #: to the others up to L = 96; each row also has the rms on the next level.
 LATTICE_IDENTIFY = {
-    "full": ({"patch": (12, 24), "patch+offset": (12,)}, 2),
-    "quick": ({"patch": (12,)}, 2),
-    "tiny": ({"patch": (12,)}, 0),
-}
+    "full": ({"block": {"patch": (12, 24, 48), "patch+offset": (12, 24)},
+              "leaders": {"patch": (12, 24)}}, 2),
+    "quick": ({"block": {"patch": (12,)}}, 2),
+    "tiny": ({"block": {"patch": (12,)}}, 0),
+}  # fmt: skip
 #: largest side of the identified geometry
 LATTICE_IDENTIFY_MAX = 96
 
 
 def _bench_lattice(cfg: BenchConfig) -> dict:
     lb = benchmark_module("lattice_size")
-    sides, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
-    sides = {k: [s for s in v if s in cfg.lattice_sizes] for k, v in sides.items()}
-    sides = {k: v for k, v in sides.items() if v}
+    plan, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    identify = {}
+    for geometry, fits in plan.items():
+        sides = {k: [s for s in v if s in cfg.lattice_sizes] for k, v in fits.items()}
+        if any(sides.values()):
+            identify[geometry] = {k: v for k, v in sides.items() if v}
     return lb.run_lattice_size_bench(
         cfg.lattice_sizes,
         repeat=cfg.repeats,
-        identify_sizes=sides,
+        identify=identify or None,
         identify_max=LATTICE_IDENTIFY_MAX,
-        fits=[tuple(k.split("+")) for k in sides],
         identify_level=level,
     )
 

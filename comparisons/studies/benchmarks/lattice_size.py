@@ -112,9 +112,8 @@ def run_lattice_size_bench(
     fe_tolerance: float = 1e-3,
     fe_max_level: int = 3,
     u_rel: float = U_REL,
-    identify_sizes=(),
+    identify: dict | None = None,
     identify_max: int | None = None,
-    fits=None,
     identify_level: int | None = None,
     cache=True,
 ) -> dict:
@@ -133,15 +132,13 @@ def run_lattice_size_bench(
     fe_max_level : int
     u_rel : float
         Corner pull relative to the side.
-    identify_sizes : sequence of int, or dict
-        Sides (or per fitted set, see :func:`.lattice_geometry.identified_geometry`)
-        at which the geometry is also identified and from which it is
-        carried to the other sizes (:mod:`.lattice_geometry`); empty: fixed
-        geometry only.
+    identify : dict, optional
+        Also the identified geometry (:mod:`.lattice_geometry`): per geometry
+        (``"leaders"``, ``"block"``) and fitted set (``"patch"``,
+        ``"patch+offset"``) the sides at which it is fitted; it is carried to
+        the other sizes. ``None``: fixed geometry only.
     identify_max : int, optional
         Largest side of the identified geometry (default: every size).
-    fits : sequence of sequences of str, optional
-        The identified sets (default ``patch``, and ``patch`` with ``offset``).
     identify_level : int, optional
         Fix the identification's FE level (toy runs).
     cache : comparisons.engine.FECache or bool
@@ -152,8 +149,8 @@ def run_lattice_size_bench(
     dict
         JSON-ready: ``sizes``, ``fe`` (level, ndofs, estimate, seconds) and per
         ``r`` the lists ``rms``, ``max``, ``seconds``, ``elements`` and ``rate_rms``,
-        ``rate_max``; with ``identify_sizes`` also ``identified``
-        (see :func:`.lattice_geometry.identified_geometry`).
+        ``rate_max``; with ``identify`` also ``identified``: per geometry the
+        result of :func:`.lattice_geometry.identified_geometry`.
     """
     sizes = [int(s) for s in sizes]
     problem = continuum_problem(u_rel)
@@ -202,24 +199,42 @@ def run_lattice_size_bench(
         rows["rate_rms"] = _rate(sizes, rows["rms"])
         rows["rate_max"] = _rate(sizes, rows["max"])
         out["orders"][str(r)] = rows
-    if identify_sizes:
-        from .lattice_geometry import FITS, identified_geometry
+    if identify:
+        from .lattice_geometry import identified_geometry
 
-        t0 = time.perf_counter()
-        out["identified"] = identified_geometry(
-            [s for s in sizes if identify_max is None or s <= identify_max],
-            identify_sizes,
-            orders,
-            block=block_size,
-            u_rel=u_rel,
-            fits=FITS if fits is None else fits,
-            tolerance=fe_tolerance,
-            level=identify_level,
-            cache=cache,
-            rate=_rate,
-        )
-        out["identified"]["seconds"] = time.perf_counter() - t0
+        out["identified"] = {}
+        for geometry, sides in identify.items():
+            t0 = time.perf_counter()
+            res = identified_geometry(
+                [s for s in sizes if identify_max is None or s <= identify_max],
+                sides,
+                orders,
+                block=block_size,
+                u_rel=u_rel,
+                fits=[tuple(k.split("+")) for k in sides],
+                tolerance=fe_tolerance,
+                level=identify_level,
+                cache=cache,
+                rate=_rate,
+                geometry=geometry,
+            )
+            res["seconds"] = time.perf_counter() - t0
+            out["identified"][geometry] = res
     return out
+
+
+def _print_identified(geometry: str, r: str, key: str, rows: dict) -> None:
+    for i, L in enumerate(rows["L"]):
+        vals = ", ".join(f"{n} {v[i]:.4f}" for n, v in rows["parameters"].items())
+        print(
+            f"{geometry} r={r} {key} L={L:4d} ({rows['source'][i]}): {vals}; rms "
+            f"{rows['rms'][i]:.3e} (next level {rows['rms_finer'][i]:.3e}, fixed "
+            f"{rows['rms_fixed'][i]:.3e}), FE level {rows['level'][i]}"
+        )
+    print(
+        f"{geometry} r={r} {key}: rate rms {rows['rate_rms']}, next level "
+        f"{rows['rate_rms_finer']}, fixed {rows['rate_rms_fixed']}"
+    )
 
 
 def main(argv=None) -> int:
@@ -234,8 +249,9 @@ def main(argv=None) -> int:
         help="sides at which to identify the geometry (carried to the others)",
     )
     ap.add_argument(
-        "--fit", nargs="+", default=None, help="fitted sets, e.g. patch patch,offset (default both)"
+        "--fit", nargs="+", default=["patch"], help="fitted sets, e.g. patch patch,offset"
     )
+    ap.add_argument("--geometry", nargs="+", default=["block"], help="leaders and/or block")
     ap.add_argument(
         "--level",
         type=int,
@@ -244,12 +260,11 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
-    fits = None if args.fit is None else [tuple(f.split(",")) for f in args.fit]
+    sides = {f.replace(",", "+"): args.identify for f in args.fit}
     res = run_lattice_size_bench(
         args.sizes,
         repeat=args.repeat,
-        identify_sizes=args.identify,
-        fits=fits,
+        identify={g: sides for g in args.geometry} if args.identify else None,
         identify_level=args.level,
     )
     print(
@@ -264,15 +279,10 @@ def main(argv=None) -> int:
             f"r={r}: rate rms {rr if rr is None else round(rr, 2)}, "
             f"max {rm if rm is None else round(rm, 2)}"
         )
-    for r, per_fit in res.get("identified", {}).get("orders", {}).items():
-        for key, rows in per_fit.items():
-            for i, L in enumerate(rows["L"]):
-                vals = ", ".join(f"{n} {v[i]:.4f}" for n, v in rows["parameters"].items())
-                print(
-                    f"r={r} {key} L={L:4d} ({rows['source'][i]}): {vals}; rms {rows['rms'][i]:.3e}"
-                    f" (fixed {rows['rms_fixed'][i]:.3e}), FE level {rows['level'][i]}"
-                )
-            print(f"r={r} {key}: rate rms {rows['rate_rms']}, fixed {rows['rate_rms_fixed']}")
+    for geometry, ident in res.get("identified", {}).items():
+        for r, per_fit in ident["orders"].items():
+            for key, rows in per_fit.items():
+                _print_identified(geometry, r, key, rows)
     if args.json:
         save_json(args.json, res)
     return 0 if all(math.isfinite(v) for rows in res["orders"].values() for v in rows["rms"]) else 1

@@ -68,6 +68,10 @@ def test_document_fields(doc):
     for rows in doc["lattice"]["orders"].values():
         assert len(rows["rms"]) == 2 and rows["rms"][1] < rows["rms"][0]  # error falls with L
         assert rows["rate_rms"] > 0
+    ident = doc["lattice"]["identified"]["block"]["orders"]
+    for per_fit in ident.values():  # fitted at L = 12, carried to 24
+        assert per_fit["patch"]["source"] == ["identified", "carried"]
+        assert per_fit["patch"]["rms"][0] < per_fit["patch"]["rms_fixed"][0]
     claim = doc["claim"]["scenes"]["fig8-fni"]
     assert claim["discrete"]["stepped_vs_direct_max"] < 1e-6
     for m in claim["models"].values():

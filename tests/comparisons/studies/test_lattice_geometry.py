@@ -89,22 +89,25 @@ def test_corner_scene_refuses_a_block_that_does_not_fit():
 
 def test_lattice_figure_draws_the_identified_geometry_beside_the_rates(toy):
     fixed = {"rms": [0.1, 0.08, 0.07], "max": [0.2, 0.15, 0.1], "rate_rms": 0.8}
-    doc = {"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}}
+    ident = {"leaders": toy}
+    doc = {"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": ident}}
     [(name, fig)] = bench_figures(doc)
     assert name == "lattice"
     assert len(fig.axes) == 2
     labels = fig.axes[0].get_legend_handles_labels()[1]
     assert any("identified" in s and "rate" in s for s in labels)
-    assert fig.axes[1].get_legend_handles_labels()[1] == ["r = 1: patch (patch fit)"]
+    assert fig.axes[1].get_legend_handles_labels()[1] == ["r = 1: patch (leaders: patch fit)"]
 
 
 def test_highlights_quote_the_identified_rate(toy):
     from comparisons.studies import highlights
 
     fixed = {"rms": [0.1, 0.08, 0.07], "max": [0.2, 0.15, 0.1], "rate_rms": 0.8}
-    h = highlights({"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}})
+    lat = {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": {"leaders": toy}}
+    h = highlights({"lattice": lat})
     assert h["lattice_rate_rms_r1"] == 0.8
-    assert h["lattice_rate_rms_r1_patch_identified"] == toy["orders"]["1"]["patch"]["rate_rms"]
+    rate = toy["orders"]["1"]["patch"]["rate_rms"]
+    assert h["lattice_rate_rms_r1_leaders_patch_identified"] == rate
 
 
 def test_block_geometry_is_one_square_per_corner_beyond_the_last_leader(tmp_path):
