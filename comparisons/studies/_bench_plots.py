@@ -106,10 +106,17 @@ def _plot_lattice(fig, data: dict) -> None:
             tail = f" (rate {rate:.2f})" if rate is not None else ""
             ax.loglog(rows["L"], rows["rms_fixed"], "s--", color=f"C{j}", mfc="none",
                       label=f"r = {r}, fixed: patch 0.5{tail}")  # fmt: skip
-        rate = rows["rate_rms"]
-        tail = f" (rate {rate:.2f})" if rate is not None else ""
+        rate, finer = rows["rate_rms"], rows.get("rate_rms_finer")
+        tail = f" (rate {rate:.2f}" if rate is not None else " ("
+        tail += f", next level {finer:.2f})" if finer is not None else ")"
         ax.loglog(rows["L"], rows["rms"], _MARKS.get(label, "x") + "-", color=f"C{j}",
                   label=f"r = {r}, {label} identified{tail}")  # fmt: skip
+        ax.loglog(rows["L"], rows["rms_finer"], ":", color=f"C{j}", lw=0.8)
+    if ident:
+        ax.plot([], [], "k:", lw=0.8, label="dotted: the same on the next FE level")
+        ticks = sorted({L for *_, rows in _identified_rows(ident) for L in rows["L"]})
+        ax.set_xticks(ticks, [f"{L:g}" for L in ticks])
+        ax.minorticks_off()
     ax.set_xlabel("lattice side L")
     ax.set_ylabel("rms |u_D - u_homogenized| / U" if ident else "|u_D - u_homogenized| / U")
     ax.set_title("lattice vs homogenized continuum", fontsize=9)
@@ -139,6 +146,7 @@ def _plot_lattice(fig, data: dict) -> None:
     ax.set_ylabel("value, in units of a")
     ax.set_title("identified geometry", fontsize=9)
     ax.legend(fontsize=5)
+    fig.tight_layout()
 
 
 def _plot_claim(fig, data: dict) -> None:
