@@ -253,7 +253,12 @@ def _make_dirs(directory: Path) -> list[Path]:
     created = []
     try:
         for m in reversed(missing):
-            m.mkdir()
+            try:
+                m.mkdir()
+            except FileExistsError:
+                if not m.is_dir():
+                    raise
+                continue  # another writer made it meanwhile: it is not ours to remove
             created.append(m)
     except BaseException:
         for m in reversed(created):

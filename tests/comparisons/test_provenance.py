@@ -62,3 +62,26 @@ def test_metrics_json_carries_provenance(tmp_path, monkeypatch):
     assert main(["compare", "fig5-static-fni", "--out", str(out), "--quiet", "--no-figures"]) == 0
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["provenance"]["code"]["continuum"] == source_hash("continuum")
+
+
+def test_a_folder_made_by_another_writer_meanwhile_is_used(tmp_path, monkeypatch):
+    """Between "it does not exist" and mkdir another writer made the folder: no error,
+    and it is not removed as ours when the write fails."""
+    import pathlib
+
+    from comparisons.io import bytes_writer, write_outputs
+
+    target = tmp_path / "out"
+    target.mkdir()
+    real_exists = pathlib.Path.exists
+    seen = []
+
+    def exists(self):
+        if self == target and not seen:
+            seen.append(self)
+            return False  # the check ran just before the other writer's mkdir
+        return real_exists(self)
+
+    monkeypatch.setattr(pathlib.Path, "exists", exists)
+    write_outputs(target, {"a.txt": bytes_writer(b"x")})
+    assert (target / "a.txt").read_bytes() == b"x" and seen
