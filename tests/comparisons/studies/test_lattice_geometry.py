@@ -89,19 +89,42 @@ def test_corner_scene_refuses_a_block_that_does_not_fit():
 
 def test_lattice_figure_draws_the_identified_geometry_beside_the_rates(toy):
     fixed = {"rms": [0.1, 0.08, 0.07], "max": [0.2, 0.15, 0.1], "rate_rms": 0.8}
-    doc = {"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}}
+    ident = {"leaders": toy}
+    doc = {"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": ident}}
     [(name, fig)] = bench_figures(doc)
     assert name == "lattice"
     assert len(fig.axes) == 2
     labels = fig.axes[0].get_legend_handles_labels()[1]
     assert any("identified" in s and "rate" in s for s in labels)
-    assert fig.axes[1].get_legend_handles_labels()[1] == ["r = 1: patch (patch fit)"]
+    assert fig.axes[1].get_legend_handles_labels()[1] == ["r = 1: patch (leaders: patch fit)"]
 
 
 def test_highlights_quote_the_identified_rate(toy):
     from comparisons.studies import highlights
 
     fixed = {"rms": [0.1, 0.08, 0.07], "max": [0.2, 0.15, 0.1], "rate_rms": 0.8}
-    h = highlights({"lattice": {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": toy}})
+    lat = {"sizes": [6, 8, 10], "orders": {"1": fixed}, "identified": {"leaders": toy}}
+    h = highlights({"lattice": lat})
     assert h["lattice_rate_rms_r1"] == 0.8
-    assert h["lattice_rate_rms_r1_patch_identified"] == toy["orders"]["1"]["patch"]["rate_rms"]
+    rate = toy["orders"]["1"]["patch"]["rate_rms"]
+    assert h["lattice_rate_rms_r1_leaders_patch_identified"] == rate
+
+
+def test_block_geometry_is_one_square_per_corner_beyond_the_last_leader(tmp_path):
+    cache = FECache(tmp_path)
+    kw = {"u_rel": ls.U_REL, "tolerance": 1e-3, "cache": cache}
+    block = lg.corner_objective(12, 1, 2, ["patch"], geometry="block", **kw)
+    setup = block.setup((0.25,))
+    [low] = [p for p in setup.problem.loads if p.centre == (0.0, 0.0)]
+    assert patch_box(low, setup.problem.domain) == (-0.5, 1.25, -0.5, 1.25)
+    leaders = lg.corner_objective(12, 1, 2, ["patch"], geometry="leaders", **kw)
+    assert np.array_equal(block.target, leaders.target)  # the same lattice is fitted
+    assert leaders.bounds(leaders.params[0])[0] == lg.PATCH_MIN  # no segment patches
+    # at patch 0.5 both geometries cover the same cells: the same continuum up to the mesh
+    a, b = block.rms((0.5,), 0), leaders.rms((0.5,), 0)
+    assert a == pytest.approx(b, rel=0.05)
+    # one leader per corner: the two geometries are the same problem
+    one = [lg.corner_objective(8, 1, 1, ["patch"], geometry=g, **kw) for g in lg.GEOMETRIES]
+    assert one[0].rms((0.1,), 0) == pytest.approx(one[1].rms((0.1,), 0), rel=1e-12)
+    with pytest.raises(ValueError, match="geometry"):
+        lg.corner_objective(8, 1, 1, ["patch"], geometry="cells", **kw)
