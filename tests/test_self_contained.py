@@ -25,9 +25,6 @@ PATTERNS = {
     "machine path": re.compile(r"(?<![\w.])/(?:wo" + r"rk|ho" + r"me|Us" + r"ers)/"),
 }
 
-#: left for the report's owners to reword (the report wing is being restructured elsewhere)
-PENDING = ("comparisons/report/",)
-
 TEXT_SUFFIXES = {".py", ".md", ".toml", ".c", ".txt", ".cfg", ".yml", ".yaml", ".json", ""}
 
 
@@ -58,7 +55,7 @@ def test_no_tracked_file_points_outside_the_repository():
     hits = []
     for path in _tracked():
         rel = path.relative_to(ROOT).as_posix()
-        if rel.startswith(PENDING) or path.suffix not in TEXT_SUFFIXES or not path.is_file():
+        if path.suffix not in TEXT_SUFFIXES or not path.is_file():
             continue
         try:
             text = path.read_text(encoding="utf-8")
