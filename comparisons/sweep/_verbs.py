@@ -94,7 +94,7 @@ def _run(scene: Any) -> tuple[dict, dict]:
     if outcome.split:
         step = split_step(scene.model.lattice, outcome.broken, outcome.broken_step)
     columns = {
-        "t": None if outcome.t < 0 else int(outcome.t),
+        "t": int(outcome.t),  # a direct solve reports the time every leader is held
         "dee": float(outcome.final_dee),
         "broken": int(len(outcome.broken)),
         "split": bool(outcome.split),
