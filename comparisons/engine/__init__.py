@@ -58,6 +58,7 @@ from ._mapping import (
     leader_displacement,
 )
 from ._metrics import (
+    DEE_FIT_FLOOR,
     ConvexityDefect,
     MetricError,
     StretchedExponentialFit,
@@ -76,6 +77,7 @@ from ._output import (
     comparison_files,
     write_comparison,
 )
+from ._rigid import rigid_fit, rigid_residual
 from ._run import (
     RESULT_FILE,
     SUMMARY_FILE,
@@ -149,8 +151,11 @@ __all__ = [
     "ConvexityDefect",
     "convexity_witness",
     "polygon_area",
+    "DEE_FIT_FLOOR",
     "StretchedExponentialFit",
     "fit_stretched_exponential",
+    "rigid_fit",
+    "rigid_residual",
     "comparison_arrays",
     "comparison_files",
     "write_comparison",

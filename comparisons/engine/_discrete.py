@@ -173,7 +173,8 @@ def discrete_metrics(scene: Scene, state: DiscreteState | None = None) -> dict:
     dict
         ``t``, ``dee`` (final), ``method``, ``residual``; with fracture ``broken``
         and ``split``; when the energy is recorded ``dee_max`` and the
-        stretched-exponential fit ``fit_a``, ``fit_b``, ``fit_residual``; in 2D
+        stretched-exponential fit ``fit_a``, ``fit_b``, ``fit_residual`` (on the
+        window ``E/E0 > DEE_FIT_FLOOR``, the same as the report's); in 2D
         the boundary polygon's ``area`` and ``convexity_defect`` (units of
         ``a``); in 1D the chain ``length``.
     """

@@ -15,7 +15,9 @@ constructed case:
   (:func:`convexity_witness`: the same with the point attaining it, for figures);
 * :func:`polygon_area` -- shoelace area;
 * :func:`fit_stretched_exponential` -- ``E(t)/E(0) = exp(a t^b)`` fitted in log
-  space (paper, Fig. 11: ``a ~ -0.59``, ``b ~ 0.52``).
+  space (paper, Fig. 11: ``a ~ -0.59``, ``b ~ 0.52``) on the window
+  ``E/E0 > DEE_FIT_FLOOR``, the one window every caller uses (report, ``compare``,
+  ``check``).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ __all__ = [
     "ConvexityDefect",
     "convexity_witness",
     "polygon_area",
+    "DEE_FIT_FLOOR",
     "StretchedExponentialFit",
     "fit_stretched_exponential",
 ]
@@ -480,6 +483,15 @@ def polygon_area(polygon: np.ndarray, *, signed: bool = False) -> float:
 
 
 # ----------------------------------------------------------- energy decay fit
+#: The fit window of a DEE decay: from ``E/E0 = 1`` down to this floor. Below it,
+#: every spontaneous relaxation measured here (13x13 FNI, white and smoother
+#: random starts) has already become geometric: one slowest mode is left, whose
+#: decay rate per step is constant to within 10 %, which ``exp(a t^b)`` cannot
+#: describe and which, having most of the points, would otherwise decide the
+#: fit. It lies nine decades above the round-off end of those runs (about 1e-15).
+DEE_FIT_FLOOR = 1e-6
+
+
 @dataclass(frozen=True)
 class StretchedExponentialFit:
     """``E(t)/E(0) ~ exp(a t^b)``.
@@ -491,9 +503,11 @@ class StretchedExponentialFit:
     residual : float
         Root-mean-square misfit of ``log(E/E0)`` over the points used.
     n_points : int
-        Points used (``t > 0`` and ``E > 0``).
+        Points used (``t > 0`` and ``E > floor E0``).
     n_dropped : int
-        Points left out because ``E <= 0`` or non-finite.
+        Points left out because ``E <= floor E0`` or non-finite.
+    t_end : float
+        The last time used (the end of the fit window, ``t - t[0]``).
     """
 
     a: float
@@ -501,6 +515,7 @@ class StretchedExponentialFit:
     residual: float
     n_points: int
     n_dropped: int
+    t_end: float = float("nan")
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
         """The fitted ``E(t)/E(0)``."""
@@ -508,7 +523,7 @@ class StretchedExponentialFit:
 
 
 def fit_stretched_exponential(
-    t: np.ndarray, energy: np.ndarray, *, floor: float = 1e-12
+    t: np.ndarray, energy: np.ndarray, *, floor: float = DEE_FIT_FLOOR
 ) -> StretchedExponentialFit:
     """Fit ``E(t)/E(0) = exp(a t^b)`` by least squares on ``log(E/E0)``.
 
@@ -526,9 +541,10 @@ def fit_stretched_exponential(
         DEE at those times.
     floor : float
         Energies ``<= floor * E0`` (or non-finite) are dropped: the log is
-        undefined at zero, and twelve decades down the tail of a linear
-        relaxation (asymptotically geometric, not stretched-exponential, and
-        soon at round-off) would dominate a least-squares fit in log space.
+        undefined at zero, and the tail of a linear relaxation (asymptotically
+        geometric, not stretched-exponential, and soon at round-off) would
+        dominate a least-squares fit in log space. Default :data:`DEE_FIT_FLOOR`;
+        another value is for sensitivity studies of the window only.
 
     Returns
     -------
@@ -566,4 +582,6 @@ def fit_stretched_exponential(
     sol = least_squares(resid, x0=[a0, b0], method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14)
     a, b = (float(v) for v in sol.x)
     res = float(np.sqrt(np.mean(resid(sol.x) ** 2)))
-    return StretchedExponentialFit(a=a, b=b, residual=res, n_points=int(x.size), n_dropped=dropped)
+    return StretchedExponentialFit(
+        a=a, b=b, residual=res, n_points=int(x.size), n_dropped=dropped, t_end=float(x.max())
+    )

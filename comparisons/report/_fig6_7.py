@@ -3,17 +3,18 @@
 * Fig 6: a vertex pulled, then released; the body returns to its reference
   shape, not instantly (snapshots on common axes, the DEE history);
 * Fig 7: the same leader displacement imposed fast and slowly gives different
-  configurations.
+  shapes once the rigid motion is removed (rate dependence of an affine step).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..engine import rigid_residual
 from ..figures import Series, energy_figure, lattices_figure, snapshots_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
-from ._rules import DIFFERENT, NOT_INSTANT_STEPS, RELAXED, rate_rule, release_rule
-from ._shapes import leader_positions, leader_ranks
+from ._rules import NOT_INSTANT_STEPS, RATE_DEPENDENT, RELAXED, rate_rule, release_rule
+from ._shapes import final_displacement, leader_positions, leader_ranks
 
 __all__ = ["fig6_release", "fig7_rate"]
 
@@ -98,23 +99,51 @@ def fig7_rate(ctx: ReportContext) -> Section:
     ra, rb = ctx.run(sa), ctx.run(sb)
     xa, xb = ra.positions, rb.positions
     la, lb = leader_positions(sa, xa)[0], leader_positions(sb, xb)[0]
-    diff = np.linalg.norm(xa - xb, axis=-1)
-    dmax = float(diff.max())
+    U = final_displacement(sa)
+    X = sa.model.x0()
+    gap = rigid_residual(xa, xb)  # fast onto slow, rigid motion removed
+    shape_max, shape_rms = float(gap.max()), float(np.sqrt(np.mean(gap**2)))
+    own = [float(rigid_residual(X, x).max()) for x in (xa, xb)]  # each run vs a rigid reference
+    moved = [float(np.median(np.linalg.norm((x - X).reshape(-1, 2), axis=1))) for x in (xa, xb)]
+    rule = rate_rule(shape_max, U)
+    far = np.argwhere(gap.reshape(sa.model.lattice.shape) > rule["threshold"])
+    n_far = len(far)
+    reach = int(np.abs(far - np.array(leader_ranks(sa)[0])).max()) if n_far else 0
     ea = ra.energy[-1] if ra.energy is not None else None
     eb = rb.energy[-1] if rb.energy is not None else None
     fast, slow = f"fast: speed 1, {ra.t} steps", f"slow: speed 0.001, {rb.t} steps"
     fig = lattices_figure(
         {fast: xa, slow: xb},
-        reference=sa.model.x0(),
+        reference=X,
         leaders={fast: leader_positions(sa, xa), slow: leader_positions(sb, xb)},
     )
-    rule = rate_rule(dmax)
+    text = (
+        f"Rule (stated before measuring): the two final configurations differ in shape when, "
+        f"after the best rigid motion of the fast one onto the slow one (rotation and "
+        f"translation fitted by least squares over all {gap.size} elements) is removed, some "
+        f"element is farther than {RATE_DEPENDENT:g} U = {fmt(rule['threshold'])} a from its "
+        f"counterpart (U = {fmt(U)} a, the leader displacement; {RATE_DEPENDENT:g} U is half "
+        f"a lattice step, plainly visible, far above the round-off of a rigid copy). "
+        f"Measured: largest distance {fmt(shape_max)} a = {fmt(rule['relative'])} U, rms "
+        f"{fmt(shape_rms)} a = {fmt(shape_rms / U)} U; {n_far} of {gap.size} elements lie "
+        f"beyond the threshold, all within {reach} bonds (Chebyshev distance) of the leader -> "
+        f"{'holds' if rule.holds else 'fails'}. "
+        f"The slow run is carried almost rigidly (median element displacement "
+        f"{fmt(moved[1])} a, largest departure from a rigidly moved reference {fmt(own[1])} a), "
+        f"as the quasi-static limit is with nothing else held; in the fast run the leader "
+        f"runs ahead of a body that hardly moves (median displacement {fmt(moved[0])} a, "
+        f"departure {fmt(own[0])} a). Without fracture every step is affine in the positions, "
+        f"so the effect is not a nonlinearity of the step: the imposed motion reaches the far "
+        f"elements only through the propagation, and the result depends on the rate."
+    )
     return Section(
         title="",
         claim=(
-            "Paper Fig 7: the same leader displacement imposed fast (speed 1 for 10 steps) or "
-            "slowly (speed 0.001 for 10000 steps) gives clearly different configurations: the "
-            "model is nonlinear in (depends on the rate of) the imposed action."
+            'Paper Fig 7 (caption): "Nonlinearity of the system: in a, a speed s = 1 length '
+            "units per time step is imposed to the leader for an interval I of 10 time steps; "
+            "in b, the s = 0.001 and I = 10000. The two resulting configurations are "
+            'different." Here the same effect is called rate dependence: the step itself is '
+            "affine."
         ),
         figures=[
             Figure(
@@ -125,20 +154,31 @@ def fig7_rate(ctx: ReportContext) -> Section:
         tables=[
             Table(
                 "Fast vs slow",
-                ["run", "steps", "leader position", "DEE at end"],
                 [
-                    [sa.name, ra.t, f"({la[0]:.4f}, {la[1]:.4f})", ea],
-                    [sb.name, rb.t, f"({lb[0]:.4f}, {lb[1]:.4f})", eb],
+                    "run",
+                    "steps",
+                    "leader position",
+                    "DEE at end",
+                    "median |u| / a",
+                    "departure from rigid / a",
                 ],
-                note=f"max |x_fast - x_slow| = {fmt(dmax)} a, mean {fmt(float(diff.mean()))} a.",
+                [
+                    [sa.name, ra.t, f"({la[0]:.4f}, {la[1]:.4f})", ea, moved[0], own[0]],
+                    [sb.name, rb.t, f"({lb[0]:.4f}, {lb[1]:.4f})", eb, moved[1], own[1]],
+                ],
+                note=(
+                    f"Leaders {fmt(float(np.linalg.norm(la - lb)))} a apart. Shape difference "
+                    f"(rigid motion removed): max {fmt(shape_max)} a, rms {fmt(shape_rms)} a. "
+                    "Departure from rigid: the largest distance of an element from the best "
+                    "rigidly moved reference grid."
+                ),
             )
         ],
         verdict=rule.holds,
-        verdict_text=(
-            f"Rule: with the leaders at the same place ({fmt(float(np.linalg.norm(la - lb)))} a "
-            f"apart), some element differs by more than {DIFFERENT:g} a. Measured max difference "
-            f"{fmt(dmax)} a -> {'holds' if rule.holds else 'fails'}."
-        ),
+        verdict_text=text,
         parameters=ctx.parameters(sa, sb),
-        summary={"max |x_fast - x_slow| / a": dmax},
+        summary={
+            "shape difference / U": rule["relative"],
+            "rms shape difference / U": shape_rms / U,
+        },
     )

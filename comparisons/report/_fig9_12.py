@@ -1,26 +1,40 @@
 """Report section of paper Fig 9-12: spontaneous evolution from a prestressed start.
 
 The DEE of three prestressed starts relaxes; the stretched exponential
-``exp(a t^b)`` is fitted to two of them (:func:`comparisons.engine.fit_stretched_exponential`),
-and the severe start shows a non-monotone DEE. The verdict is
-:func:`comparisons.report._rules.decay_rule`.
+``exp(a t^b)`` is fitted to the two decays by :func:`decay_fit`, the same fit on
+the same window (:data:`comparisons.engine.DEE_FIT_FLOOR`) as ``compare`` and
+``check`` use. The fit constants are shown with their sensitivity to the
+window and to the spectrum of the random start, and the severe start shows a
+non-monotone DEE. The verdict is :func:`comparisons.report._rules.decay_rule`.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
+from typing import Any
+
 import numpy as np
 
-from ..engine import fit_stretched_exponential
+from ..engine import DEE_FIT_FLOOR, StretchedExponentialFit, fit_stretched_exponential
 from ..figures import Series, energy_figure, snapshots_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._rules import GOOD_FIT, RELAXED, RISE, decay_rule
 
-__all__ = ["fig9_12", "FIT_FLOOR", "PAPER_FIT"]
+__all__ = ["fig9_12", "decay_fit", "PAPER_FIT", "WINDOWS", "SPECTRA"]
 
-#: The stretched-exponential fit uses E(t)/E(0) down to this floor (below: round-off tail).
-FIT_FLOOR = 1e-6
-#: Paper values of the fit (Fig 11).
+#: Paper values of the fit (Fig 11 caption: exp(-0.5912 x^0.5155)).
 PAPER_FIT = (-0.5912, 0.5155)
+#: Floors of E/E0 of the sensitivity study (the fit itself uses DEE_FIT_FLOOR only).
+WINDOWS = (1e-3, 1e-4, DEE_FIT_FLOOR, 1e-8, 1e-12)
+#: Spectral exponents of the smoother starts compared with fig9's white one.
+SPECTRA = (0.0, 1.0, 2.0)
+
+
+def decay_fit(energy: np.ndarray, floor: float = DEE_FIT_FLOOR) -> StretchedExponentialFit:
+    """The fit of a DEE history recorded every step: ``t`` is the step index."""
+    e = np.asarray(energy, dtype=float)
+    return fit_stretched_exponential(np.arange(e.size, dtype=float), e, floor=floor)
 
 
 def _short(v: float) -> str:
@@ -35,6 +49,78 @@ def _increase(E: np.ndarray) -> tuple[float, int]:
     return float(d[k] / E[0]), k + 1
 
 
+def _variant(scene: Any, **initial: Any) -> Any:
+    """The scene's model with a different start (same lattice, pseudo-leader, steps)."""
+    start = dataclasses.replace(scene.model.initial, **initial)
+    return dataclasses.replace(scene.model, initial=start)
+
+
+def _decades(e1: np.ndarray, e2: np.ndarray) -> float:
+    """Largest gap in decades between two normalised histories, on the fit window of both."""
+    m = min(len(e1), len(e2))
+    y1, y2 = e1[:m] / e1[0], e2[:m] / e2[0]
+    both = (y1 > DEE_FIT_FLOOR) & (y2 > DEE_FIT_FLOOR)
+    return float(np.max(np.abs(np.log10(y1[both]) - np.log10(y2[both]))))
+
+
+def _starts(ctx: ReportContext, s9: Any, s10: Any) -> dict[str, np.ndarray]:
+    """DEE histories of fig9, fig10 and of spectral starts on fig9's lattice."""
+    out = {
+        "fig9: uniform, seed 0": ctx.run(s9, record=("energy",)).energy,
+        "fig10: uniform, seed 1": ctx.run(s10, record=("energy",)).energy,
+    }
+    for s in SPECTRA:
+        model = _variant(s9, kind="spectral", exponent=s)
+        out[f"spectral s = {s:g}, seed 0"] = ctx.run(s9, model=model, record=("energy",)).energy
+    return out
+
+
+def _sensitivity(starts: dict[str, np.ndarray]) -> tuple[list[list[Any]], dict[str, Any]]:
+    """Rows of (a, b) per start and window, and the ranges of b."""
+    rows, b_window, b_start, a_all, b_all = [], [], [], [], []
+    for n, (label, e) in enumerate(starts.items()):
+        fits = [decay_fit(e, w) for w in WINDOWS]
+        used = fits[WINDOWS.index(DEE_FIT_FLOOR)]
+        rows.append(
+            [label, e[0]]
+            + [f"{fmt(f.a)} / {fmt(f.b)}" for f in fits]
+            + [used.residual, used.n_points]
+        )
+        a_all += [f.a for f in fits]
+        b_all += [f.b for f in fits]
+        b_start.append(used.b)
+        if n == 0:
+            b_window = [f.b for f in fits]
+    ranges = {
+        "b_window": (min(b_window), max(b_window)),
+        "b_start": (min(b_start), max(b_start)),
+        "a_all": (min(a_all), max(a_all)),
+        "b_all": (min(b_all), max(b_all)),
+    }
+    return rows, ranges
+
+
+def _paper_comparison(a9: float, b9: float, rng: dict[str, Any], t3: int) -> str:
+    pa, pb = PAPER_FIT
+    t_paper = (math.log(1e-3) / pa) ** (1.0 / pb)
+    lo, hi = rng["b_all"]
+    inside = "inside" if lo <= pb <= hi else "outside"
+    return (
+        f"Beside the paper: its Fig 11 fit is a = {pa}, b = {pb}; ours on fig9 is "
+        f"a = {fmt(a9)}, b = {fmt(b9)}. The constants are not a property of the model "
+        f"alone: on fig9, b runs from {fmt(rng['b_window'][0])} to {fmt(rng['b_window'][1])} "
+        f"as the window's floor moves from 1e-3 to 1e-12, and from {fmt(rng['b_start'][0])} "
+        f"to {fmt(rng['b_start'][1])} over the five starts on the fixed window; the paper's "
+        f"b lies {inside} the whole range found ({fmt(lo)} to {fmt(hi)}; a from "
+        f"{fmt(rng['a_all'][0])} to {fmt(rng['a_all'][1])}). What differs: the paper states "
+        "neither its lattice size, nor the distribution of its random start, nor its fit "
+        f"window. Ours is 13x13 with a uniform (white) start, whose short waves the centroid "
+        f"step damps at once: E/E0 = 1e-3 after {t3} steps, where the paper's curve needs "
+        f"about {t_paper:.0f}; smoother (spectral) starts decay more slowly and come closer "
+        "to the paper's constants."
+    )
+
+
 @register_section(90, "Fig 9-12: spontaneous evolution, DEE decay and its fit")
 def fig9_12(ctx: ReportContext) -> Section:
     names = ["fig9-spontaneous", "fig10-spontaneous-stressed", "fig12-spontaneous-severe"]
@@ -46,7 +132,7 @@ def fig9_12(ctx: ReportContext) -> Section:
         recs[scene.name] = rec
         E = rec.energy
         t = np.arange(len(E), dtype=float)
-        fit = fit_stretched_exponential(t, E, floor=FIT_FLOOR)
+        fit = decay_fit(E)
         fits[scene.name] = fit
         rise, at = _increase(E)
         rows.append(
@@ -63,10 +149,7 @@ def fig9_12(ctx: ReportContext) -> Section:
                 at if rise > 0 else None,
             ]
         )
-        window = t[E > FIT_FLOOR * E[0]]
-        series.append(
-            Series(scene.name, t, E, fit=(fit.a, fit.b), fit_range=(0.0, float(window.max())))
-        )
+        series.append(Series(scene.name, t, E, fit=(fit.a, fit.b), fit_range=(0.0, fit.t_end)))
     r9 = recs["fig9-spontaneous"]
     steps = r9.trajectory_steps
     pick = [int(np.argmin(np.abs(steps - s))) for s in (0, 5, 20, steps[-1])]
@@ -83,43 +166,49 @@ def fig9_12(ctx: ReportContext) -> Section:
         title="Fig 12: severe prestress, non-monotone DEE",
         xlog=True,
     )
-    e9, e10 = recs[names[0]].energy, recs[names[1]].energy
-    m = min(len(e9), len(e10))
-    y9, y10 = e9[:m] / e9[0], e10[:m] / e10[0]
-    both = (y9 > FIT_FLOOR) & (y10 > FIT_FLOOR)
-    decades = float(np.max(np.abs(np.log10(y9[both]) - np.log10(y10[both]))))
-    i9, i10 = scenes[0].model.initial, scenes[1].model.initial
-    same_start = i9.kind == i10.kind == "random" and i9.seed == i10.seed
+    starts = _starts(ctx, scenes[0], scenes[1])
+    sens_rows, rng = _sensitivity(starts)
+    spec = []
+    for label, e in starts.items():
+        if label.startswith("spectral"):
+            f = decay_fit(e)
+            te = np.arange(len(e), dtype=float)
+            spec.append(Series(label, te, e, fit=(f.a, f.b), fit_range=(0.0, f.t_end)))
+    sfig = energy_figure(spec, title="DEE decay from starts of different spectra", xlog=True)
+    amp = scenes[1].model.initial.amplitude
+    rescaled = ctx.run(scenes[0], model=_variant(scenes[0], amplitude=amp), record=("energy",))
+    decades = _decades(r9.energy, rescaled.energy)
     rise12, at12 = _increase(E12)
     rule = decay_rule([r[2] for r in rows], [fits[n].residual for n in names[:2]], rise12)
     decays = rule["decays"]
     a9, b9 = fits["fig9-spontaneous"].a, fits["fig9-spontaneous"].b
+    y9 = r9.energy / r9.energy[0]
+    t3 = int(np.argmax(y9 < 1e-3))
     text = (
         f"Rule: every DEE falls below {RELAXED:g} E(0); the stretched exponential fits the "
-        f"fig9/fig10 decays with an rms misfit of log(E/E0) below {GOOD_FIT:g} (fit window: "
-        f"E/E0 > {FIT_FLOOR:g}); the severe start (fig12) shows a rise of the DEE "
-        f"(> {_short(RISE)} E(0)). "
-        f"Measured: decay {'yes' if decays else 'no'}; fig9 fit a = {fmt(a9)}, b = {fmt(b9)} "
-        f"(paper a = {PAPER_FIT[0]}, b = {PAPER_FIT[1]}; sizes differ), residuals "
-        f"{fmt(fits[names[0]].residual)}, {fmt(fits[names[1]].residual)}; fig12 largest rise "
-        f"{fmt(rise12)} E(0) at step {at12}."
-        + (
-            f" Note: fig9 and fig10 start from the same random pattern (seed {i9.seed}) at "
-            f"amplitudes {i9.amplitude:g} and {i10.amplitude:g}; their normalised DEE histories "
-            f"differ by at most {decades:.2g} decades down to {FIT_FLOOR:g} (without fracture "
-            "the step is affine in the positions, so the prestress level hardly changes the "
-            "relative decay)."
-            if same_start
-            else ""
-        )
+        f"fig9 and fig10 decays with an rms misfit of log(E/E0) below {GOOD_FIT:g} (within a "
+        f"factor {math.exp(GOOD_FIT):.2g}); the severe start (fig12) shows a rise of the DEE "
+        f"(> {_short(RISE)} E(0)). Fit window, the same for this report, compare and check: "
+        f"from E/E0 = 1 down to {_short(DEE_FIT_FLOOR)}; below it the decay of every start "
+        "measured here is geometric (one slowest mode left, a constant rate per step), which "
+        "exp(a t^b) cannot describe, and the round-off end (about 1e-15) is nine decades "
+        f"lower. Measured: decay {'yes' if decays else 'no'}; fig9 fit a = {fmt(a9)}, "
+        f"b = {fmt(b9)}, residuals {fmt(fits[names[0]].residual)} (fig9), "
+        f"{fmt(fits[names[1]].residual)} (fig10); fig12 largest rise {fmt(rise12)} E(0) at "
+        f"step {at12}. "
+        + _paper_comparison(a9, b9, rng, t3)
+        + f" The amplitude alone only rescales the DEE: fig9's pattern at amplitude {amp:g} "
+        f"(as fig10) gives a normalised history within {decades:.2g} decades of fig9's on the "
+        "fit window (without fracture the step is affine in the positions), so fig10 starts "
+        "from another random pattern (seed 1) and adds a second sample, not a rescaled copy."
     )
     return Section(
         title="",
         claim=(
             "Paper Fig 9-12: from a prestressed start with the centre as pseudo-leader the body "
-            "relaxes; the DEE decays like a stretched exponential exp(a t^b) with a ~ -0.59, "
-            "b ~ 0.52 (Fig 11); from a severely prestressed start the DEE is not monotone "
-            "(Fig 12)."
+            'relaxes; "the energy decay is well interpolated by an exponential behavior; in '
+            "Fig. 11 the interpolation of the form e^(a x^b), with a ≈ -0.59 and b ≈ 0.52 is "
+            'shown"; from a severely prestressed start the DEE is not monotone (Fig 12).'
         ),
         figures=[
             Figure(
@@ -129,8 +218,14 @@ def fig9_12(ctx: ReportContext) -> Section:
             ),
             Figure(
                 efig,
-                "DEE histories and stretched-exponential fits (on the fit window), log-log.",
+                "DEE histories and stretched-exponential fits (dashed, on the fit window), "
+                "log-log.",
                 gallery="dee-decay-fig9",
+            ),
+            Figure(
+                sfig,
+                "Starts of different spectra on fig9's lattice (Fourier amplitudes falling as "
+                "|k|^-s, largest displacement 0.1 a): s = 0 is white, larger s smoother.",
             ),
             Figure(efig12, "Severe prestress: DEE history (log-log), the rise is visible."),
         ],
@@ -150,7 +245,20 @@ def fig9_12(ctx: ReportContext) -> Section:
                     "at step",
                 ],
                 rows,
-            )
+            ),
+            Table(
+                "Sensitivity of the fit: a / b by floor of the window and by start",
+                ["start", "E(0)"]
+                + [_short(w) + (" (used)" if w == DEE_FIT_FLOOR else "") for w in WINDOWS]
+                + ["residual", "n fit"],
+                sens_rows,
+                note=(
+                    "Each window runs from E/E0 = 1 down to the floor in the column head; "
+                    "residual and n fit are those of the window used. The spectral starts "
+                    "replace fig9's uniform start on the same 13x13 lattice and pseudo-leader "
+                    f"(paper: a = {PAPER_FIT[0]}, b = {PAPER_FIT[1]})."
+                ),
+            ),
         ],
         verdict=rule.holds,
         verdict_text=text,

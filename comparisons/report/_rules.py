@@ -21,7 +21,7 @@ __all__ = [
     "DEFECT_FLOOR",
     "RELAXED",
     "NOT_INSTANT_STEPS",
-    "DIFFERENT",
+    "RATE_DEPENDENT",
     "SHAPE_RMS_OK",
     "INDEPENDENT",
     "GOOD_FIT",
@@ -57,8 +57,12 @@ RELAXED = 1e-8
 NOT_INSTANT_STEPS = 5
 #: Fig 6: the final shape equals the reference up to a translation within this (units of a).
 RETURNED = 1e-3
-#: Fig 7: configurations differ if some element differs by more than this (units of a).
-DIFFERENT = 1e-3
+#: Fig 7: the fast and the slow run differ in shape (rate dependence) if, after the best
+#: rigid motion of one onto the other is removed, some element is farther than this
+#: fraction of U (the leader displacement) from its counterpart. 0.05 U is half a lattice
+#: step at U = 10 a: plainly visible in a drawing of the body, and ten orders of magnitude
+#: above the round-off of a rigid copy.
+RATE_DEPENDENT = 0.05
 #: Fig 8: the matching continuum reproduces the discrete shape if rms / U is below this.
 SHAPE_RMS_OK = 0.1
 #: Pseudo-leader independence: limits agree up to a translation within this (units of a).
@@ -175,12 +179,19 @@ def release_rule(
     return Verdict(returns and gradual, {"returns": returns, "gradual": gradual})
 
 
-def rate_rule(max_difference: float) -> Verdict:
-    """Fig 7: some element of the fast and the slow run differs by more than :data:`DIFFERENT`.
+def rate_rule(shape_difference: float, displacement: float) -> Verdict:
+    """Fig 7: the fast and the slow run end in different shapes (the model is rate dependent).
 
-    Numbers: ``max`` (units of a).
+    ``shape_difference``: the largest distance of an element of one final
+    configuration from its counterpart in the other, once the best rigid motion
+    (rotation and translation over all elements) is removed, in units of a;
+    ``displacement``: ``U``, the imposed leader displacement (units of a). Holds
+    when ``shape_difference > RATE_DEPENDENT * U``; a rigidly moved copy fails.
+    Numbers: ``relative`` (``shape_difference / U``), ``threshold`` (units of a).
     """
-    return Verdict(bool(max_difference > DIFFERENT), {"max": max_difference})
+    rel = ratio(shape_difference, displacement)
+    holds = bool(displacement > 0 and shape_difference > RATE_DEPENDENT * displacement)
+    return Verdict(holds, {"relative": rel, "threshold": RATE_DEPENDENT * displacement})
 
 
 def overlay_rule(rms: Mapping[tuple[str, str], float]) -> Verdict:

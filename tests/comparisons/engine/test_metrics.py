@@ -166,7 +166,7 @@ def test_fit_with_noise_and_non_positive_energies():
     e = np.exp(-0.3 * t**0.7) * np.exp(rng.normal(0, 0.01, t.size))
     e[0] = 1.0
     e[-20:] = 0.0  # reached exactly zero: no log
-    fit = fit_stretched_exponential(t, e)
+    fit = fit_stretched_exponential(t, e, floor=1e-12)  # every positive point (E >= 1e-11 E0)
     assert fit.n_dropped == 20
     assert fit.n_points == t.size - 1 - 20
     assert fit.a == pytest.approx(-0.3, rel=0.03)

@@ -50,8 +50,8 @@ def test_release_rule() -> None:
 
 
 def test_rate_rule() -> None:
-    assert R.rate_rule(0.5).holds
-    assert not R.rate_rule(1e-4).holds
+    assert R.rate_rule(0.6, 10.0).holds  # 0.06 U
+    assert not R.rate_rule(0.4, 10.0).holds  # 0.04 U
 
 
 def test_overlay_rule() -> None:

@@ -359,7 +359,7 @@ SHIPPED = [n for n, _ in shipped_scenes()]
 STORED_DEE = {
     "appendix-1d-chain": 0.00026363717152463753,
     "bench-200": 0.05965583750545668,
-    "fig10-spontaneous-stressed": 0.0025134913019480994,
+    "fig10-spontaneous-stressed": 0.011233452133890574,  # seed 1 since 2026-12-16
     "fig12-spontaneous-severe": 169.69329641395032,
     "fig4-pull-fni": 0.24586907242873868,
     "fig4-pull-sni": 0.2239003241400015,
