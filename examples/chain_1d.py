@@ -39,7 +39,10 @@ print(
 )
 
 with cf.figure_style():
-    fig = cf.energy_figure([cf.Series(label="chain of 21", t=t, energy=e, fit=(fit.a, fit.b))])
+    fit_drawn = cf.Series(
+        label="chain of 21", t=t, energy=e, fit=(fit.a, fit.b), fit_range=(0.0, fit.t_end)
+    )
+    fig = cf.energy_figure([fit_drawn])
     out.mkdir(parents=True, exist_ok=True)
     fig.savefig(out / "dee.png", dpi=120)
 print(f"fit_b = {fit.b:.10g}")

@@ -32,7 +32,7 @@ CASES = {
     ),
     "identify_patch.py": ("patch", 0.05137970984, 1e-3, ("identify.json",)),
     "custom_model.py": ("rms_cauchy_third", 0.1887039692, 1e-6, ()),
-    "chain_1d.py": ("fit_b", 0.2871323306, 1e-6, ("dee.png",)),
+    "chain_1d.py": ("fit_b", 0.2467036994, 1e-6, ("dee.png",)),  # fit window E/E0 > 1e-6
 }
 
 

@@ -99,3 +99,56 @@ def test_compare_check_and_report_share_the_fit_window() -> None:
     assert fit.t_end < np.argmax(state.result.energy < DEE_FIT_FLOOR * state.result.energy[0])
     # measured on this scene: a = -4.61, b = 0.257 (the window down to 1e-12 gave -2.39, 0.42)
     assert fit.a == pytest.approx(-4.611, abs=0.01) and fit.b == pytest.approx(0.2569, abs=0.01)
+
+
+# ------------------------------------------------------- Fig 6, 9-12: rules
+def test_decay_rule_fails_on_each_of_its_three_parts() -> None:
+    assert R.decay_rule([1e-14, 1e-13], [0.31, 0.21], 6e-3).holds  # as measured
+    assert not R.decay_rule([1e-14, 1e-7], [0.31, 0.21], 6e-3).holds  # one run not relaxed
+    v = R.decay_rule([1e-14, 1e-13], [0.9, 0.21], 6e-3)  # the misfit of a 1e-12 window
+    assert not v.holds and not v["good_fit"] and v["decays"]
+    v = R.decay_rule([1e-14, 1e-13], [0.31, 0.21], 1e-12)  # a severe start that never rises
+    assert not v.holds and not v["non_monotone"]
+
+
+def test_release_rule_fails_when_instant_or_not_back() -> None:
+    assert R.release_rule(1e-12, 1e-6, 30, 1.0).holds
+    assert not R.release_rule(1e-12, 1e-6, 3, 1.0).holds  # instantaneous
+    assert not R.release_rule(1e-12, 0.1, 30, 1.0).holds  # not back to the reference
+    assert not R.release_rule(1e-5, 1e-6, 30, 1.0).holds  # DEE not relaxed
+
+
+# ------------------------------------------------------------ the sections
+@pytest.fixture(scope="module")
+def ctx():
+    from comparisons.report import ReportConfig, ReportContext
+
+    return ReportContext(ReportConfig(tiny=True))
+
+
+def test_fig7_section_calls_the_step_affine_and_removes_the_rigid_motion(ctx) -> None:
+    from comparisons.report._fig6_7 import fig7_rate
+
+    sec = fig7_rate(ctx)
+    text = sec.claim + " " + sec.verdict_text
+    assert "rate dependence" in text and "affine" in text and "rigid motion" in text
+    assert "Nonlinearity of the system" in sec.claim  # the paper's own word, quoted
+    assert "None" not in text and "nan" not in text
+    # measured: 0.931 U after the rigid fit (9.31 a of U = 10 a)
+    assert sec.verdict is True
+    assert sec.summary["shape difference / U"] == pytest.approx(0.931, abs=0.005)
+
+
+def test_fig9_section_shows_one_window_its_sensitivity_and_the_paper(ctx) -> None:
+    from comparisons.report._fig9_12 import WINDOWS, fig9_12
+
+    sec = fig9_12(ctx)
+    text = sec.verdict_text
+    assert "down to 1e-6" in text and "-0.5912" in text and "0.5155" in text
+    assert "None" not in text and "nan" not in text
+    sens = sec.tables[1]
+    assert len(sens.rows) == 5 and len(sens.columns) == 2 + len(WINDOWS) + 2
+    assert sec.summary["fig9 a"] == pytest.approx(-4.611, abs=0.01)
+    assert sec.summary["fig9 b"] == pytest.approx(0.2569, abs=0.01)
+    fig10 = sec.tables[0].rows[1]
+    assert fig10[0] == "fig10-spontaneous-stressed" and abs(fig10[5] - sec.summary["fig9 b"]) > 0.01
