@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine import rigid_residual
+from ..engine import rigid_fit, rigid_residual
 from ..figures import Series, energy_figure, lattices_figure, snapshots_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._rules import NOT_INSTANT_STEPS, RATE_DEPENDENT, RELAXED, rate_rule, release_rule
@@ -117,6 +117,13 @@ def fig7_rate(ctx: ReportContext) -> Section:
         reference=X,
         leaders={fast: leader_positions(sa, xa), slow: leader_positions(sb, xb)},
     )
+    R, c = rigid_fit(xa, xb)
+    aligned = xa @ R.T + c
+    afig = lattices_figure(
+        {"slow": xb, "fast, rigidly moved onto slow": aligned},
+        colors={"slow": "#D55E00", "fast, rigidly moved onto slow": "#0072B2"},
+        title="Shape difference: rigid motion removed",
+    )
     text = (
         f"Rule (stated before measuring): the two final configurations differ in shape when, "
         f"after the best rigid motion of the fast one onto the slow one (rotation and "
@@ -149,7 +156,12 @@ def fig7_rate(ctx: ReportContext) -> Section:
             Figure(
                 fig,
                 "Final configurations of the fast and the slow run (reference grey, leaders red).",
-            )
+            ),
+            Figure(
+                afig,
+                "What the rule measures: the fast configuration moved by the rotation and "
+                "translation that best fit it onto the slow one; what still differs is shape.",
+            ),
         ],
         tables=[
             Table(

@@ -156,8 +156,15 @@ def fig9_12(ctx: ReportContext) -> Section:
     pseudo = [tuple(k) for k in scenes[0].model.pseudo_leaders]
     free = [np.array([r9.trajectory[k][p] for p in pseudo]).reshape(-1, 2) for k in pick]
     snaps = snapshots_figure(r9.trajectory[pick], steps[pick], ncols=4, free_leaders=free)
+    t9 = np.arange(len(r9.energy), dtype=float)
+    paper = Series(
+        f"paper Fig 11: exp({PAPER_FIT[0]} t$^{{{PAPER_FIT[1]}}}$)",
+        t9,
+        np.exp(PAPER_FIT[0] * t9 ** PAPER_FIT[1]),
+        color="#999999",
+    )
     efig = energy_figure(
-        series[:2], title="Fig 9-11: DEE decay, stretched-exponential fits", xlog=True
+        [*series[:2], paper], title="Fig 9-11: DEE decay, stretched-exponential fits", xlog=True
     )
     sev = recs["fig12-spontaneous-severe"]
     E12 = sev.energy
@@ -219,7 +226,7 @@ def fig9_12(ctx: ReportContext) -> Section:
             Figure(
                 efig,
                 "DEE histories and stretched-exponential fits (dashed, on the fit window), "
-                "log-log.",
+                "log-log; grey: the paper's fitted curve.",
                 gallery="dee-decay-fig9",
             ),
             Figure(
