@@ -122,6 +122,10 @@ def fig7_rate(ctx: ReportContext) -> Section:
     afig = lattices_figure(
         {"slow": xb, "fast, rigidly moved onto slow": aligned},
         colors={"slow": "#D55E00", "fast, rigidly moved onto slow": "#0072B2"},
+        leaders={
+            "slow": leader_positions(sb, xb),
+            "fast, rigidly moved onto slow": leader_positions(sa, aligned),
+        },
         title="Shape difference: rigid motion removed",
     )
     text = (
