@@ -21,7 +21,7 @@ from ..figures import Series, energy_figure, snapshots_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._rules import GOOD_FIT, RELAXED, RISE, decay_rule
 
-__all__ = ["fig9_12", "decay_fit", "PAPER_FIT", "WINDOWS", "SPECTRA"]
+__all__ = ["fig9_12", "decay_fit", "PAPER_FIT", "WINDOWS", "SPECTRA", "SIZES"]
 
 #: Paper values of the fit (Fig 11 caption: exp(-0.5912 x^0.5155)).
 PAPER_FIT = (-0.5912, 0.5155)
@@ -29,6 +29,8 @@ PAPER_FIT = (-0.5912, 0.5155)
 WINDOWS = (1e-3, 1e-4, DEE_FIT_FLOOR, 1e-8, 1e-12)
 #: Spectral exponents of the smoother starts compared with fig9's white one.
 SPECTRA = (0.0, 1.0, 2.0)
+#: Lattice sizes of the size study and the steps each runs (enough to pass the window's floor).
+SIZES = ((13, 400), (25, 1500), (49, 4000))
 
 
 def decay_fit(energy: np.ndarray, floor: float = DEE_FIT_FLOOR) -> StretchedExponentialFit:
@@ -63,6 +65,22 @@ def _decades(e1: np.ndarray, e2: np.ndarray) -> float:
     return float(np.max(np.abs(np.log10(y1[both]) - np.log10(y2[both]))))
 
 
+def _tail_gap(e: np.ndarray) -> float:
+    """Relative gap between the decay rate per step at the window's floor and in the tail.
+
+    The tail rate is the median of ``-d log E / dt`` while ``E/E0`` runs from 1e-8 to
+    1e-12 (one slowest mode left, still far above round-off); 0 means the decay is
+    already geometric where the window ends.
+    """
+    y = e / e[0]
+    rate = -np.diff(np.log(np.maximum(y, np.finfo(float).tiny)))
+    tail = rate[(y[:-1] < 1e-8) & (y[:-1] > 1e-12)]
+    k = int(np.argmax(y < DEE_FIT_FLOOR))
+    if tail.size == 0 or k == 0:
+        return float("nan")
+    return float(abs(rate[min(k, rate.size - 1)] / np.median(tail) - 1.0))
+
+
 def _starts(ctx: ReportContext, s9: Any, s10: Any) -> dict[str, np.ndarray]:
     """DEE histories of fig9, fig10 and of spectral starts on fig9's lattice."""
     out = {
@@ -73,6 +91,48 @@ def _starts(ctx: ReportContext, s9: Any, s10: Any) -> dict[str, np.ndarray]:
         model = _variant(s9, kind="spectral", exponent=s)
         out[f"spectral s = {s:g}, seed 0"] = ctx.run(s9, model=model, record=("energy",)).energy
     return out
+
+
+def _sizes(ctx: ReportContext, s9: Any) -> list[list[Any]]:
+    """fig9's white start and the smoothest spectral start on larger square lattices."""
+    rows = []
+    for n, steps in SIZES:
+        lattice = dataclasses.replace(s9.model.lattice, shape=(n, n))
+        for label, start in (
+            ("uniform, seed 0", {}),
+            (
+                f"spectral s = {SPECTRA[-1]:g}, seed 0",
+                {"kind": "spectral", "exponent": SPECTRA[-1]},
+            ),
+        ):
+            model = dataclasses.replace(
+                _variant(s9, **start), lattice=lattice, pseudo_leaders=((n // 2, n // 2),)
+            )
+            e = ctx.run(s9, model=model, steps=steps, record=("energy",)).energy
+            f = decay_fit(e)
+            y = e / e[0]
+            t3 = int(np.argmax(y < 1e-3)) if np.any(y < 1e-3) else None
+            rows.append([f"{n}x{n}", label, steps, t3, f.a, f.b, f.residual, f.n_points])
+    return rows
+
+
+def _bracket(size_rows: list[list[Any]]) -> str:
+    """Whether the paper's (a, b) lie between two neighbouring sizes of the smooth start."""
+    smooth = [r for r in size_rows if r[1].startswith("spectral")]
+    white_b = max(r[5] for r in size_rows if r[1].startswith("uniform"))
+    paper = ((4, PAPER_FIT[0]), (5, PAPER_FIT[1]))
+    for lo, hi in zip(smooth, smooth[1:], strict=False):
+        if all(min(lo[k], hi[k]) <= p <= max(lo[k], hi[k]) for k, p in paper):
+            return (
+                f"; the paper's a and b both lie between our {lo[0]} and {hi[0]} values for "
+                "that smooth start, so its numbers are consistent with a lattice of that order "
+                "and a smooth start (the paper states neither), while the uniform start stays "
+                f"at b <= {fmt(white_b)} at every size tried"
+            )
+    return (
+        "; the paper's a and b do not both lie between two neighbouring sizes tried, and the "
+        f"uniform start stays at b <= {fmt(white_b)}"
+    )
 
 
 def _sensitivity(starts: dict[str, np.ndarray]) -> tuple[list[list[Any]], dict[str, Any]]:
@@ -185,6 +245,10 @@ def fig9_12(ctx: ReportContext) -> Section:
     amp = scenes[1].model.initial.amplitude
     rescaled = ctx.run(scenes[0], model=_variant(scenes[0], amplitude=amp), record=("energy",))
     decades = _decades(r9.energy, rescaled.energy)
+    gap = max(_tail_gap(e) for e in starts.values())
+    size_rows = _sizes(ctx, scenes[0])
+    smooth = [r for r in size_rows if r[1].startswith("spectral") and r[0] != "13x13"]
+    white = [r for r in size_rows if r[1].startswith("uniform") and r[0] != "13x13"]
     rise12, at12 = _increase(E12)
     rule = decay_rule([r[2] for r in rows], [fits[n].residual for n in names[:2]], rise12)
     decays = rule["decays"]
@@ -196,14 +260,26 @@ def fig9_12(ctx: ReportContext) -> Section:
         f"fig9 and fig10 decays with an rms misfit of log(E/E0) below {GOOD_FIT:g} (within a "
         f"factor {math.exp(GOOD_FIT):.2g}); the severe start (fig12) shows a rise of the DEE "
         f"(> {_short(RISE)} E(0)). Fit window, the same for this report, compare and check: "
-        f"from E/E0 = 1 down to {_short(DEE_FIT_FLOOR)}; below it the decay of every start "
-        "measured here is geometric (one slowest mode left, a constant rate per step), which "
-        "exp(a t^b) cannot describe, and the round-off end (about 1e-15) is nine decades "
-        f"lower. Measured: decay {'yes' if decays else 'no'}; fig9 fit a = {fmt(a9)}, "
+        f"from E/E0 = 1 down to {_short(DEE_FIT_FLOOR)}; below it the decay of every 13x13 "
+        "start measured here is geometric (one slowest mode left: at the floor the rate per "
+        f"step is already within {fmt(100 * gap, 2)} % of its tail value), which exp(a t^b) "
+        "cannot describe, and the round-off end (about 1e-15) is nine decades lower. "
+        f"Measured: decay {'yes' if decays else 'no'}; fig9 fit a = {fmt(a9)}, "
         f"b = {fmt(b9)}, residuals {fmt(fits[names[0]].residual)} (fig9), "
         f"{fmt(fits[names[1]].residual)} (fig10); fig12 largest rise {fmt(rise12)} E(0) at "
         f"step {at12}. "
         + _paper_comparison(a9, b9, rng, t3)
+        + " Lattice size: on "
+        + " and ".join(r[0] for r in white)
+        + " the uniform start gives b = "
+        + " and ".join(fmt(r[5]) for r in white)
+        + f", the spectral s = {SPECTRA[-1]:g} start a = "
+        + " and ".join(fmt(r[4]) for r in smooth)
+        + ", b = "
+        + " and ".join(fmt(r[5]) for r in smooth)
+        + " (table of sizes)"
+        + _bracket(size_rows)
+        + "."
         + f" The amplitude alone only rescales the DEE: fig9's pattern at amplitude {amp:g} "
         f"(as fig10) gives a normalised history within {decades:.2g} decades of fig9's on the "
         "fit window (without fracture the step is affine in the positions), so fig10 starts "
@@ -264,6 +340,20 @@ def fig9_12(ctx: ReportContext) -> Section:
                     "residual and n fit are those of the window used. The spectral starts "
                     "replace fig9's uniform start on the same 13x13 lattice and pseudo-leader "
                     f"(paper: a = {PAPER_FIT[0]}, b = {PAPER_FIT[1]})."
+                ),
+            ),
+            Table(
+                "Sensitivity of the fit to the lattice size (window down to "
+                f"{_short(DEE_FIT_FLOOR)})",
+                ["lattice", "start", "steps", "steps to 1e-3", "a", "b", "residual", "n fit"],
+                size_rows,
+                note=(
+                    "The same FNI model, the centre element as pseudo-leader, amplitude 0.1 a "
+                    "(uniform: the bound per coordinate; spectral: the largest displacement). "
+                    "On the larger lattices the slowest mode decays more slowly, so the "
+                    "geometric tail begins at other levels of E/E0 than on 13x13; the window "
+                    "is kept fixed so that the numbers "
+                    f"compare (paper: a = {PAPER_FIT[0]}, b = {PAPER_FIT[1]})."
                 ),
             ),
         ],

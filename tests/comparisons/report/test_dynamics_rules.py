@@ -150,5 +150,17 @@ def test_fig9_section_shows_one_window_its_sensitivity_and_the_paper(ctx) -> Non
     assert len(sens.rows) == 5 and len(sens.columns) == 2 + len(WINDOWS) + 2
     assert sec.summary["fig9 a"] == pytest.approx(-4.611, abs=0.01)
     assert sec.summary["fig9 b"] == pytest.approx(0.2569, abs=0.01)
+    sizes = sec.tables[2]
+    assert [r[0] for r in sizes.rows] == ["13x13", "13x13", "25x25", "25x25", "49x49", "49x49"]
+    assert sizes.rows[0][4] == pytest.approx(sec.summary["fig9 a"])  # 13x13 uniform is fig9
     fig10 = sec.tables[0].rows[1]
     assert fig10[0] == "fig10-spontaneous-stressed" and abs(fig10[5] - sec.summary["fig9 b"]) > 0.01
+
+
+def test_tail_gap_tells_a_geometric_tail_from_a_decay_still_stretching() -> None:
+    from comparisons.report._fig9_12 import _tail_gap
+
+    t, e = _head_and_tail()  # geometric from the floor on
+    assert _tail_gap(e) < 1e-9
+    stretched = np.exp(-1.5 * np.arange(0, 4000, dtype=float) ** 0.4)  # never geometric
+    assert _tail_gap(stretched) > 0.5
