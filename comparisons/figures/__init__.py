@@ -66,8 +66,13 @@ from ._style import (
 )
 from ._zoom import (
     DEFECT_GID,
+    LOCAL_HULL_GID,
+    TURN_GID,
+    TURN_MIN_GID,
     defect_label,
     draw_convexity,
+    draw_local,
+    local_label,
     vertex_overlay_figure,
     vertex_zoom_figure,
 )
@@ -118,8 +123,13 @@ __all__ = [
     "figure_style",
     "model_color",
     "DEFECT_GID",
+    "LOCAL_HULL_GID",
+    "TURN_GID",
+    "TURN_MIN_GID",
     "draw_convexity",
+    "draw_local",
     "defect_label",
+    "local_label",
     "vertex_zoom_figure",
     "vertex_overlay_figure",
 ]

@@ -205,6 +205,15 @@ class ZoomPanel:
         Colour of the boundary polygon (its inside is filled faintly).
     unit : float
         Lattice step ``a``: the defect is printed in units of it.
+    index : int, optional
+        Position of the vertex in ``loop``. When given, the zoom draws the local
+        convexity measures instead of the hull defect within ``radius``: the
+        boundary nodes 1-3 on each side of the vertex (marked), the convex hull
+        of the vertex and those nodes, that local-hull defect, and the smallest
+        turning angle (:func:`comparisons.engine.local_convexity`).
+    reference : (m, 2) float64, optional
+        The loop in the reference configuration (names the edges ``x`` / ``y``
+        in the local measures; default: ``loop``).
     """
 
     title: str
@@ -213,6 +222,15 @@ class ZoomPanel:
     radius: float = 3.0
     color: str = COLORS["discrete"]
     unit: float = 1.0
+    index: int | None = None
+    reference: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        m = len(np.asarray(self.loop))
+        if self.index is not None and not 0 <= self.index < m:
+            raise PlotError(f"zoom {self.title!r}: vertex index {self.index} not in a loop of {m}")
+        if self.reference is not None and np.shape(self.reference) != np.shape(self.loop):
+            raise PlotError(f"zoom {self.title!r}: the reference loop must match the loop")
 
 
 @dataclass(frozen=True)

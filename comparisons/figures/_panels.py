@@ -54,6 +54,13 @@ def share_limits(axes: Sequence[Axes], margin: float = 0.04) -> None:
         ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
 
 
+def _lattice_field(p: Panel) -> FEField:
+    """A shaded lattice as a field: its displacement on the reference grid's triangles."""
+    ref = as_grid(p.reference).reshape(-1, 2)
+    u = as_grid(p.positions).reshape(-1, 2) - ref
+    return FEField.from_grid(ref, u, label="lattice")
+
+
 def _draw_hull(ax: Axes, p: Panel) -> None:
     """Boundary (for an outline), convex hull and global defect; the defect in the title."""
     if p.outline is not None:
@@ -75,7 +82,9 @@ def panels_figure(
     """Deformed lattices and/or FE fields side by side (Fig 4, 6, 7, 8, 9).
 
     All FE fields and shaded lattices share one colour map (``FIELD_CMAP``),
-    one colour scale ``[0, max |u|]`` and one colour bar. A panel with both a
+    one colour scale ``[0, max |u|]`` and one colour bar; a shaded lattice's
+    cells are filled with its own ``|u|`` (interpolated between its nodes) as
+    an FE field's triangles are, its dots coloured on top. A panel with both a
     lattice and a field is an overlay (Fig 8): the field underneath, the
     lattice's dots and bonds on top. ``share`` gives every panel the same axes
     limits, so shapes compare by position.
@@ -98,6 +107,8 @@ def panels_figure(
             draw_lattice(ax, p.reference, color=COLORS["reference"], alpha=0.35, bond_width=0.4)
         if p.field is not None:
             mappable = draw_field(ax, p.field, vmax=vmax, edges=p.positions is None)
+        elif p.shade:  # the lattice's own cells coloured like an FE field, dots on top
+            mappable = draw_field(ax, _lattice_field(p), vmax=vmax, edges=False)
         if p.positions is not None:
             m = draw_lattice(
                 ax,
@@ -107,7 +118,7 @@ def panels_figure(
                 leaders=p.leaders,
                 free_leaders=p.free_leaders,
                 color=p.color,
-                halo=p.field is not None,
+                halo=p.field is not None or p.shade,
                 values=p.displacement,
                 vmax=vmax,
             )

@@ -1,13 +1,18 @@
 """Report sections of paper Fig 4 and 5: a loaded vertex and the convexity of the boundary.
 
-* Fig 4 (a): a vertex leader pulled or pushed along the diagonal, FNI vs SNI
-  lattices, the convexity defect near the vertex, and its dependence on time;
+* Fig 4 (a): a vertex leader pulled or pushed along the diagonal, FNI vs every
+  SNI reading, the local convexity at the vertex and its dependence on time;
+* Fig 4 (a), matched speeds: the same pull at speeds proportional to each
+  stencil's propagation diffusivity (:mod:`comparisons.report._matched`);
 * Fig 4/5 (b): the static counterpart against the Cauchy and second-gradient
   continua, with the four-way zoom on the vertex.
 
-Defects come from :func:`comparisons.engine.convexity_defect`; the figures
-draw the same numbers (:mod:`comparisons.figures` asks the engine too), and
-the verdicts are the rules of :mod:`comparisons.report._rules`.
+Every convexity verdict is judged on the local measures at the vertex
+(:mod:`comparisons.report._vertex`: turning angles at the boundary nodes 1-3
+along both edges, local-hull defect); the hull defects within 3 a and over
+the whole boundary stay as labelled extra columns. The figures draw the
+tables' numbers, and the verdicts are the rules of
+:mod:`comparisons.report._rules`.
 """
 
 from __future__ import annotations
@@ -16,23 +21,24 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import convexity_defect
 from ..figures import (
     COLORS,
     MODEL_LABELS,
     Panel,
-    ZoomPanel,
     panels_figure,
     vertex_overlay_figure,
     vertex_zoom_figure,
 )
+from . import _matched  # noqa: F401  (registers the matched-speed section of Fig 4 (a))
 from ._context import NEAR_RADIUS, Figure, ReportContext, Section, Table, fmt, register_section
 from ._rules import (
     CONVEXITY_FACTOR,
     DEFECT_FLOOR,
+    REFLEX_DEG,
     one_side_rule,
     ratio,
     static_pull_rule,
+    variants_rule,
     vertex_pull_rule,
 )
 from ._shapes import (
@@ -40,90 +46,142 @@ from ._shapes import (
     fe_error,
     fe_field,
     grid,
-    lattice_kind,
     leader_positions,
     leader_ranks,
-    loop,
     scale,
     shape_error_rows,
 )
+from ._vertex import (
+    LOCAL_COLUMNS,
+    READINGS,
+    local_cells,
+    local_error,
+    local_measures,
+    local_zoom,
+    reading_label,
+)
 
-__all__ = ["fig4_dynamic", "fig5_static"]
+__all__ = ["fig4_dynamic", "fig5_static", "RULE_TEXT"]
+
+#: The convexity rule in words, as every Fig 4/5 section states it before its numbers.
+RULE_TEXT = (
+    f"A boundary loses local convexity at the vertex when it turns re-entrant by more than "
+    f"{REFLEX_DEG:g} deg at one of the boundary nodes 1-3 from the vertex (along either edge) "
+    f"and its local-hull defect (vertex and nodes 1-3 on each side) exceeds {DEFECT_FLOOR:g} a. "
+    f"The claim holds for a pair when the first-order shape loses local convexity and the "
+    f"second-order one does not turn re-entrant, or has at most 1/{CONVEXITY_FACTOR:g} of its "
+    f"local-hull defect."
+)
+
+_WORD = {True: "holds", False: "fails"}
+_SNI_COLORS = {"SNI ball": COLORS["sni"], "SNI ring": "#CC79A7", "SNI w2 < 0": "#009E73"}
 
 
-def _word(v: Any) -> str:
-    return "holds" if v.holds else "fails"
+def _color(label: str) -> str:
+    return COLORS["fni"] if label == "FNI" else _SNI_COLORS.get(label, COLORS["sni"])
+
+
+def _pair_text(name: str, v: Any) -> str:
+    return (
+        f"{name}: min turn {fmt(v['first_turn'])} vs {fmt(v['second_turn'])} deg, local hull "
+        f"{fmt(v['first'])} a vs {fmt(v['second'])} a (ratio {fmt(v['ratio'])}) -> "
+        f"{_WORD[v.holds]}."
+    )
+
+
+def _variants_text(rule: Any) -> str:
+    passing = rule["passing"]
+    which = ", ".join(passing) if passing else "none"
+    return f"SNI readings that satisfy the claim against FNI: {which}."
+
+
+def _variant_rows(fni: dict, readings: dict[str, tuple[dict, float]], rule: Any) -> list:
+    rows = []
+    for label, (m, d) in readings.items():
+        v = rule["each"][label]
+        rows.append([label, d, m["turn_min"], m["hull_defect"], v["ratio"], _WORD[v.holds]])
+    return [["FNI", fni["D"], fni["m"]["turn_min"], fni["m"]["hull_defect"], 1.0, "—"], *rows]
+
+
+_VARIANT_COLUMNS = ["reading", "D", "min turn (deg)", "local hull", "FNI / reading", "claim"]
 
 
 @register_section(40, "Fig 4 (a): vertex pulled and pushed, FNI vs SNI")
 def fig4_dynamic(ctx: ReportContext) -> Section:
     names = ["fig4-pull-fni", "fig4-pull-sni", "fig4-push-fni", "fig4-push-sni"]
+    names += [dyn for dyn, _ in READINGS.values() if dyn not in names]
     scenes = [ctx.scene(n) for n in names]
-    rows, panels, zooms, d = [], [], [], {}
+    rows, panels, zooms, local, groups = [], [], [], {}, []
     for scene in scenes:
         rec = ctx.run(scene)
         x = rec.positions
         a = scene.model.lattice.a
         vtx = leader_positions(scene, x)[0]
         near, glob = defects(x, vtx, a)
-        local = convexity_defect(loop(x), centre=vtx, radius=1.5 * a, unit=a)
-        d[scene.name] = near
-        e = rec.energy[-1] if rec.energy is not None else None
-        r = scene.model.lattice.r
-        kind = lattice_kind(r)
+        m = local_measures(x, leader_ranks(scene)[0], a)
+        local[scene.name] = m
+        label = reading_label(scene)
         action = "pulled" if "pull" in scene.name else "pushed"
-        rows.append(
-            [
-                scene.name,
-                r,
-                rec.t,
-                fmt(np.linalg.norm(x[-1, -1] - scene.model.x0()[-1, -1])),
-                local,
-                near,
-                glob,
-                e,
-            ]
-        )
-        panels.append(
-            Panel(
-                title=f"{kind}, vertex {action}, t = {rec.t}",
-                positions=x,
-                leaders=vtx[None],
-                hull=True,
-                reference=scene.model.x0(),
-                unit=a,
+        e = rec.energy[-1] if rec.energy is not None else None
+        u = np.linalg.norm(x[-1, -1] - scene.model.x0()[-1, -1])
+        rows.append([scene.name, rec.t, fmt(u), *local_cells(m), near, glob, e])
+        if scene.name in names[:4]:
+            panels.append(
+                Panel(
+                    title=f"{label}, vertex {action}, t = {rec.t}",
+                    positions=x,
+                    leaders=vtx[None],
+                    hull=True,
+                    reference=scene.model.x0(),
+                    unit=a,
+                )
             )
-        )
         zooms.append(
-            ZoomPanel(
-                f"{kind} {action}",
-                loop(x),
-                vtx,
-                radius=NEAR_RADIUS * a,
-                color=COLORS["fni" if r == 1 else "sni"],
-                unit=a,
+            local_zoom(
+                f"{label} {action}",
+                x,
+                leader_ranks(scene)[0],
+                a,
+                _color(label),
+                NEAR_RADIUS * a,
             )
         )
+        groups.append(0 if action == "pulled" else 1)
+    order = [0, 1] + list(range(4, len(zooms))) + [2, 3]  # pulled readings first, then pushed
+    zooms, groups = [zooms[k] for k in order], [groups[k] for k in order]
     rule = vertex_pull_rule(
-        (d["fig4-pull-fni"], d["fig4-pull-sni"]), (d["fig4-push-fni"], d["fig4-push-sni"])
+        (local["fig4-pull-fni"], local["fig4-pull-sni"]),
+        (local["fig4-push-fni"], local["fig4-push-sni"]),
     )
-    pull, push = rule["pull"], rule["push"]
-    sweep = []  # is the verdict specific to the chosen time (amplitude)?
+    readings = {
+        reading_label(sc): (local[sc.name], float(sc.model.lattice.stencil.diffusivity))
+        for sc in scenes
+        if "pull" in sc.name and sc.model.lattice.r > 1
+    }
+    fni_pull = {
+        "m": local["fig4-pull-fni"],
+        "D": float(scenes[0].model.lattice.stencil.diffusivity),
+    }
+    var_rule = variants_rule(fni_pull["m"], {k: m for k, (m, _) in readings.items()})
+    sweep, verdicts = [], []  # is the verdict specific to the chosen time (amplitude)?
     sfni, ssni = scenes[0], scenes[1]
     for steps in sorted({max(1, sfni.run.steps // k) for k in (10, 4, 2, 1)}):
-        dd = []
+        mm = []
         for sc in (sfni, ssni):
             x = ctx.run(sc, steps=steps).positions
-            dd.append(defects(x, leader_positions(sc, x)[0], sc.model.lattice.a)[0])
+            mm.append(local_measures(x, leader_ranks(sc)[0], sc.model.lattice.a))
+        verdicts.append(vertex_pull_rule((mm[0], mm[1]), (mm[0], mm[1]))["pull"])
         u = float(np.linalg.norm(sfni.model.leaders[0].motion.displacement(np.array([steps]))[0]))
-        sweep.append([steps, u, dd[0], dd[1], ratio(dd[0], dd[1])])
-    side = one_side_rule([r[4] for r in sweep])
+        sweep.append([steps, u, mm[0]["turn_min"], mm[1]["turn_min"]])
+        sweep[-1] += [mm[0]["hull_defect"], mm[1]["hull_defect"], _WORD[verdicts[-1].holds]]
+    side = one_side_rule(verdicts)
     text = (
-        f"Rule: the FNI defect within {NEAR_RADIUS:g} a of the vertex exceeds {DEFECT_FLOOR:g} a "
-        f"and is at least {CONVEXITY_FACTOR:g} x the SNI defect. Pulled: FNI "
-        f"{fmt(pull['first'])} a vs SNI {fmt(pull['second'])} a (ratio "
-        f"{fmt(pull['ratio'])}) -> {_word(pull)}. Pushed: FNI {fmt(push['first'])} a vs SNI "
-        f"{fmt(push['second'])} a (ratio {fmt(push['ratio'])}) -> {_word(push)}."
+        f"Rule: {RULE_TEXT} Applied to FNI vs SNI (ball) at t = {sfni.run.steps}. "
+        + _pair_text("Pulled", rule["pull"])
+        + " "
+        + _pair_text("Pushed", rule["push"])
+        + " "
+        + _variants_text(var_rule)
     )
     return Section(
         title="",
@@ -136,41 +194,47 @@ def fig4_dynamic(ctx: ReportContext) -> Section:
             Figure(
                 panels_figure(panels, ncols=2),
                 "Deformed 12x12 lattices at the stated time (reference grid in grey, leader "
-                "red, convex hull of the boundary dashed orange).",
+                "red, convex hull of the whole boundary dashed orange, its largest defect red).",
             ),
             Figure(
-                vertex_zoom_figure(zooms, ncols=4),
-                f"Zoom on the moved vertex: boundary polygon, its convex hull, and the largest "
-                f"distance of a boundary point within {NEAR_RADIUS:g} a from the hull (red).",
+                vertex_zoom_figure(zooms, ncols=3, groups=groups),
+                "Zoom on the moved vertex, every SNI reading: the boundary nodes 1-3 on each side "
+                "(squares) whose turning angles are measured, the smallest turn (cross), the "
+                "local hull of the vertex and those nodes (dashed) and its defect (red); the "
+                "pulled panels share one window, the pushed ones another, all one span.",
             ),
         ],
         tables=[
             Table(
-                "Convexity defect of the deformed boundary (units of a)",
-                [
-                    "scene",
-                    "r",
-                    "t",
-                    "|u_vertex|",
-                    "defect <= 1.5 a",
-                    f"defect <= {NEAR_RADIUS:g} a",
-                    "defect global",
-                    "DEE",
-                ],
+                "Local convexity at the moved vertex (angles in degrees, lengths in a)",
+                ["scene", "t", "|u_vertex|", *LOCAL_COLUMNS]
+                + [f"hull defect <= {NEAR_RADIUS:g} a (extra)", "hull defect global (extra)"]
+                + ["DEE"],
                 rows,
-                note="'defect <= R': largest distance from the convex hull of the boundary "
-                "points within R of the vertex's deformed position (exact along the polygon).",
+                note="turn n: signed turning angle of the boundary at the n-th boundary node "
+                "from the vertex, the smaller of the two edges (negative = re-entrant); local "
+                "hull: convexity defect of the vertex and its nodes 1-3 on each side. The hull "
+                "defects are the distance from the convex hull of the whole boundary, within "
+                f"{NEAR_RADIUS:g} a of the vertex and anywhere: they measure the sag of a side.",
             ),
             Table(
-                f"Pulled vertex: defect within {NEAR_RADIUS:g} a over the pull (units of a)",
-                ["t", "|u_vertex|", "FNI", "SNI", "FNI / SNI"],
+                "Pulled vertex, every SNI reading against FNI (same scene, same speed)",
+                _VARIANT_COLUMNS,
+                _variant_rows(fni_pull, readings, var_rule),
+                note="D: the stencil's propagation diffusivity (how far a load spreads per "
+                "step); 'claim': the rule above for FNI against that reading. "
+                + _variants_text(var_rule),
+            ),
+            Table(
+                "Pulled vertex over the pull: FNI vs SNI (ball)",
+                ["t", "|u_vertex|", "min turn FNI", "min turn SNI", "local hull FNI"]
+                + ["local hull SNI", "claim"],
                 sweep,
-                note=f"The same scenes stopped earlier: the FNI / SNI ratio stays between "
-                f"{fmt(side['lo'])} and {fmt(side['hi'])} over these times"
+                note="The same scenes stopped earlier: the rule decides "
                 + (
-                    ", on one side of the factor: the verdict does not hinge on the time chosen."
+                    "alike at every time, so the verdict does not hinge on the time chosen."
                     if side.holds
-                    else ", across the factor: the verdict depends on the time chosen."
+                    else "differently over these times: the verdict depends on the time chosen."
                 ),
             ),
         ],
@@ -178,10 +242,29 @@ def fig4_dynamic(ctx: ReportContext) -> Section:
         verdict_text=text,
         parameters=ctx.parameters(*scenes),
         summary={
-            "pull FNI/SNI defect ratio": pull["ratio"],
-            "push FNI/SNI defect ratio": push["ratio"],
+            "pull FNI/SNI local-hull ratio": rule["pull"]["ratio"],
+            "push FNI/SNI local-hull ratio": rule["push"]["ratio"],
+            "pull min turn FNI / SNI (deg)": f"{fmt(rule['pull']['first_turn'])} / "
+            f"{fmt(rule['pull']['second_turn'])}",
         },
     )
+
+
+def _static_shapes(ctx: ReportContext, cf: Any, cs: Any) -> dict[str, tuple[np.ndarray, Any, str]]:
+    """Label -> (deformed node grid, owning comparison or None, colour key) of Fig 4/5 (b)."""
+    shapes: dict[str, tuple[np.ndarray, Any, str]] = {
+        "FNI (discrete)": (grid(cf, cf.u_discrete), None, "FNI"),
+        "SNI ball (discrete)": (grid(cs, cs.u_discrete), None, "SNI ball"),
+    }
+    for label, (_, static) in READINGS.items():
+        if static not in ("fig5-static-sni",):
+            sc = ctx.scene(static)
+            shapes[f"{label} (discrete)"] = (np.asarray(ctx.run(sc).positions), None, label)
+    for cmp in (cf, cs):
+        for name in cmp.u_models:
+            if name in ("cauchy", "second_gradient") and MODEL_LABELS[name] not in shapes:
+                shapes[MODEL_LABELS[name]] = (grid(cmp, cmp.u_models[name]), cmp, name)
+    return shapes
 
 
 @register_section(45, "Fig 4/5 (b): static vertex pull vs Cauchy and second gradient")
@@ -191,61 +274,68 @@ def fig5_static(ctx: ReportContext) -> Section:
     a = sf.model.lattice.a
     U = scale(cf, sf)
     X = sf.model.x0()
-    shapes: dict[str, tuple[np.ndarray, Any, str]] = {
-        "FNI (discrete)": (grid(cf, cf.u_discrete), None, "fni"),
-        "SNI (discrete)": (grid(cs, cs.u_discrete), None, "sni"),
-    }
-    fe_models = []
-    for cmp in (cf, cs):
-        for name in cmp.u_models:
-            if name in ("cauchy", "second_gradient") and name not in fe_models:
-                fe_models.append(name)
-                shapes[MODEL_LABELS[name]] = (grid(cmp, cmp.u_models[name]), cmp, name)
     vtx_idx = leader_ranks(sf)[0]
-    rows, zooms, panels, d = [], [], [], {}
-    for label, (x, cmp, key) in shapes.items():
+    rows, zooms, four, panels, local = [], [], [], [], {}
+    for label, (x, cmp, key) in _static_shapes(ctx, cf, cs).items():
         vtx = x[vtx_idx]
         near, glob = defects(x, vtx, a)
-        d[key] = near
-        err = fe_error(cmp, key, "convexity_defect_near", vtx_idx)
-        rows.append([label, near, glob, err])
-        zooms.append(ZoomPanel(label, loop(x), vtx, NEAR_RADIUS * a, color=COLORS[key], unit=a))
-        if cmp is None:
-            panels.append(
-                Panel(
-                    label,
-                    positions=x,
-                    hull=True,
-                    leaders=vtx[None],
-                    reference=X,
-                    shade=True,
-                    unit=a,
+        m = local_measures(x, vtx_idx, a)
+        local[key] = m
+        err = local_error(cmp, key, vtx_idx)
+        near_err = fe_error(cmp, key, "convexity_defect_near", vtx_idx)
+        rows.append([label, *local_cells(m), err, near, glob, near_err])
+        color = COLORS[key] if cmp is not None else _color(key)
+        zoom = local_zoom(label, x, vtx_idx, a, color, NEAR_RADIUS * a)
+        zooms.append(zoom)
+        if key in ("FNI", "SNI ball", "cauchy", "second_gradient"):
+            four.append(zoom)
+            if cmp is None:
+                panels.append(
+                    Panel(
+                        label,
+                        positions=x,
+                        hull=True,
+                        leaders=vtx[None],
+                        reference=X,
+                        shade=True,
+                        unit=a,
+                    )
                 )
-            )
-        else:
-            panels.append(
-                Panel(
-                    label,
-                    field=fe_field(cmp, key),
-                    hull=True,
-                    outline=loop(x),
-                    leaders=vtx[None],
-                    unit=a,
+            else:
+                panels.append(
+                    Panel(
+                        label,
+                        field=fe_field(cmp, key),
+                        hull=True,
+                        outline=zoom.loop,
+                        leaders=vtx[None],
+                        unit=a,
+                    )
                 )
-            )
     err_rows, _ = shape_error_rows(cf, cs, U, "fig5-static-fni and -sni")
-    rule = static_pull_rule(d["fni"], d["sni"], d.get("cauchy"), d.get("second_gradient"))
+    rule = static_pull_rule(
+        local["FNI"], local["SNI ball"], local.get("cauchy"), local.get("second_gradient")
+    )
+    var_rule = variants_rule(local["FNI"], {k: local[k] for k in READINGS})
     disc, cont = rule["discrete"], rule["continua"]
     text = (
-        f"Rule: defect within {NEAR_RADIUS:g} a of the vertex > {DEFECT_FLOOR:g} a and >= "
-        f"{CONVEXITY_FACTOR:g} x the second-order one. Discrete: FNI {fmt(d['fni'])} a vs SNI "
-        f"{fmt(d['sni'])} a -> {_word(disc)}. Continua: Cauchy "
-        f"{fmt(d.get('cauchy'))} a vs second gradient {fmt(d.get('second_gradient'))} a -> "
-        f"{'not computed' if cont is None else _word(cont)}."
+        f"Rule: {RULE_TEXT} "
+        + _pair_text("Discrete, FNI vs SNI (ball)", disc)
+        + " "
+        + (
+            "Continua: not computed."
+            if cont is None
+            else _pair_text("Continua, Cauchy vs second gradient", cont)
+        )
+        + " "
+        + _variants_text(var_rule)
     )
-    four_way = vertex_overlay_figure(
-        zooms, title=f"within {1.3 * NEAR_RADIUS:g} a of the pulled vertex"
-    )
+    diffusivity = {
+        label: float(ctx.scene(static).model.lattice.stencil.diffusivity)
+        for label, (_, static) in READINGS.items()
+    }
+    fni_d = {"m": local["FNI"], "D": float(sf.model.lattice.stencil.diffusivity)}
+    readings = {k: (local[k], diffusivity[k]) for k in READINGS}
     return Section(
         title="",
         claim=(
@@ -258,29 +348,41 @@ def fig5_static(ctx: ReportContext) -> Section:
         figures=[
             Figure(
                 panels_figure(panels, ncols=2, share=True),
-                "Equilibrium shapes on common axes and one colour scale of |u|: discrete FNI / "
-                "SNI lattices (top) and the Cauchy / second-gradient FE solutions (bottom), "
-                "convex hulls dashed, the largest defect of each boundary in red.",
+                "Equilibrium shapes on common axes and one colour map and scale of |u|: discrete "
+                "FNI / SNI lattices (top, their cells coloured like the FE fields) and the "
+                "Cauchy / second-gradient FE solutions (bottom), convex hulls of the whole "
+                "boundary dashed, their largest defect in red.",
             ),
             Figure(
-                vertex_zoom_figure(zooms, ncols=4, same_window=True),
-                f"Zoom on the pulled vertex (paper Fig 5): boundary through the lattice's boundary "
-                f"nodes, convex hull, largest defect within {NEAR_RADIUS:g} a in red.",
+                vertex_zoom_figure(zooms, ncols=3, same_window=True),
+                "Zoom on the pulled vertex (paper Fig 5), every shape in one window: boundary "
+                "through the lattice's boundary nodes, nodes 1-3 on each side (squares), the "
+                "smallest turn (cross), the local hull (dashed) and its defect (red).",
                 gallery="vertex-zoom-fig5",
             ),
             Figure(
-                four_way,
-                "The four boundaries of the zoom together: lattices solid, continua dotted, "
-                "first order blue, second order orange; each one's largest defect drawn thick.",
+                vertex_overlay_figure(four, title="local convexity at the pulled vertex"),
+                "The four boundaries together, with the local measures the table prints: "
+                "lattices solid, continua dotted, first order blue, second order orange.",
             ),
         ],
         tables=[
             Table(
-                "Convexity defect near the pulled vertex and globally (units of a)",
-                ["shape", "defect near vertex", "defect global", "FE error est."],
+                "Local convexity at the pulled vertex (angles in degrees, lengths in a)",
+                ["shape", *LOCAL_COLUMNS, "FE error est."]
+                + [f"hull defect <= {NEAR_RADIUS:g} a (extra)", "hull defect global (extra)"]
+                + ["FE error est. (extra)"],
                 rows,
                 note="FE shapes are the images of the lattice's boundary nodes under the FE "
-                "displacement, so both sides are compared at the same material points.",
+                "displacement, so every shape is measured at the same material points. FE "
+                "error estimates: the change of the local-hull defect (and of the hull defect "
+                "within the radius) between refinement levels L and L+1.",
+            ),
+            Table(
+                "Every SNI reading against FNI (static pull)",
+                _VARIANT_COLUMNS,
+                _variant_rows(fni_d, readings, var_rule),
+                note=_variants_text(var_rule),
             ),
             Table(
                 f"Shape errors relative to U = {fmt(U)} a",
@@ -293,9 +395,15 @@ def fig5_static(ctx: ReportContext) -> Section:
         ],
         verdict=rule.holds,
         verdict_text=text,
-        parameters=ctx.parameters(sf, ss),
+        parameters=ctx.parameters(
+            sf, ss, *(ctx.scene(s) for _, s in READINGS.values() if s != "fig5-static-sni")
+        ),
         summary={
-            "FNI/SNI defect ratio": disc["ratio"],
-            "Cauchy/SG defect ratio": ratio(d.get("cauchy", np.nan), d.get("second_gradient", 0)),
+            "FNI/SNI local-hull ratio": disc["ratio"],
+            "Cauchy/SG local-hull ratio": ratio(
+                local.get("cauchy", {}).get("hull_defect", np.nan),
+                local.get("second_gradient", {}).get("hull_defect", 0.0),
+            ),
+            "any SNI reading satisfies": var_rule.holds,
         },
     )

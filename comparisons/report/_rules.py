@@ -19,6 +19,8 @@ __all__ = [
     "Verdict",
     "CONVEXITY_FACTOR",
     "DEFECT_FLOOR",
+    "REFLEX_DEG",
+    "ROUNDOFF",
     "RELAXED",
     "NOT_INSTANT_STEPS",
     "DIFFERENT",
@@ -32,10 +34,13 @@ __all__ = [
     "OPEN_WITHIN",
     "FLAT",
     "ratio",
+    "reflex",
     "convexity_rule",
     "one_side_rule",
     "vertex_pull_rule",
     "static_pull_rule",
+    "variants_rule",
+    "matched_speed_rule",
     "release_rule",
     "rate_rule",
     "overlay_rule",
@@ -51,6 +56,10 @@ __all__ = [
 CONVEXITY_FACTOR = 2.0
 #: A defect below this (units of ``a``) is "convex" whatever the ratio.
 DEFECT_FLOOR = 1e-3
+#: A boundary turns re-entrant near a vertex if some turning angle is below minus this (degrees).
+REFLEX_DEG = 1.0
+#: A local-hull defect below this (units of a) is round-off of a convex boundary: zero.
+ROUNDOFF = 1e-12
 #: Energy ratio below which a relaxation counts as complete (DEE -> 0).
 RELAXED = 1e-8
 #: "Not instantly": the DEE needs more than this many steps after release to drop to 1 %.
@@ -111,27 +120,73 @@ def ratio(a: float, b: float) -> float:
 # ------------------------------------------------------------ Fig 4, 5
 
 
-def convexity_rule(first: float, second: float) -> Verdict:
-    """The paper's convexity claim: the first-order shape loses convexity, the other much less.
+def _local(m: Mapping[str, float]) -> tuple[float, float]:
+    """``(turn_min, hull_defect)`` of a mapping of local convexity measures."""
+    return float(m["turn_min"]), float(m["hull_defect"])
 
-    Holds when ``first > DEFECT_FLOOR`` and ``first >= CONVEXITY_FACTOR * second``
-    (defects in units of a). Numbers: ``first``, ``second``, ``ratio``.
+
+def reflex(measures: Mapping[str, float]) -> bool:
+    """Whether a boundary turns re-entrant near the vertex: ``turn_min < -REFLEX_DEG``.
+
+    ``measures`` are the local convexity measures at a loaded vertex
+    (:func:`comparisons.engine.local_convexity`: ``turn_min`` in degrees over
+    the boundary nodes 1-3 along both edges, ``hull_defect`` in units of a).
     """
-    holds = bool(first > DEFECT_FLOOR and first >= CONVEXITY_FACTOR * second)
-    return Verdict(holds, {"first": first, "second": second, "ratio": ratio(first, second)})
+    return bool(_local(measures)[0] < -REFLEX_DEG)
 
 
-def one_side_rule(ratios: Sequence[float]) -> Verdict:
-    """Whether defect ratios over several times stay on one side of :data:`CONVEXITY_FACTOR`.
+def convexity_rule(first: Mapping[str, float], second: Mapping[str, float]) -> Verdict:
+    """The paper's convexity claim on the local measures of two boundaries at one vertex.
 
-    Holds when they all do (the verdict does not hinge on the time chosen).
-    Numbers: ``lo``, ``hi``.
+    The first-order shape (FNI, Cauchy) loses local convexity: it turns
+    re-entrant by more than :data:`REFLEX_DEG` at one of the boundary nodes 1-3
+    from the vertex, and its local-hull defect exceeds :data:`DEFECT_FLOOR`. The
+    second-order shape (SNI, second gradient) does not, or much less: it has no
+    such re-entrant turn, or its local-hull defect is at most
+    1 / :data:`CONVEXITY_FACTOR` of the first one's. Numbers: ``first_turn``,
+    ``second_turn`` (degrees), ``first``, ``second`` (local-hull defects),
+    ``ratio`` (first / second), ``first_reflex``, ``second_reflex``.
     """
-    lo, hi = min(ratios), max(ratios)
-    return Verdict(bool(hi < CONVEXITY_FACTOR or lo >= CONVEXITY_FACTOR), {"lo": lo, "hi": hi})
+    t1, d1 = _local(first)
+    t2, d2 = _local(second)
+    d1, d2 = (d if d > ROUNDOFF else 0.0 for d in (d1, d2))  # a straight side is convex
+    r1, r2 = reflex(first), reflex(second)
+    q = ratio(d1, d2)
+    holds = bool(r1 and d1 > DEFECT_FLOOR and (not r2 or q >= CONVEXITY_FACTOR))
+    return Verdict(
+        holds,
+        {
+            "first_turn": t1,
+            "second_turn": t2,
+            "first": d1,
+            "second": d2,
+            "ratio": q,
+            "first_reflex": r1,
+            "second_reflex": r2,
+        },
+    )
 
 
-def vertex_pull_rule(pull: tuple[float, float], push: tuple[float, float]) -> Verdict:
+def one_side_rule(verdicts: Sequence[Verdict]) -> Verdict:
+    """Whether :func:`convexity_rule` decides alike at every time of a sweep.
+
+    Holds when all the verdicts agree (the section's verdict does not hinge on
+    the time chosen). Numbers: ``lo``, ``hi`` (the extreme local-hull defect
+    ratios), ``outcomes`` (the verdicts' booleans in order).
+    """
+    if not verdicts:
+        raise ValueError("one_side_rule needs at least one verdict")
+    outcomes = [bool(v.holds) for v in verdicts]
+    ratios = [float(v["ratio"]) for v in verdicts]
+    return Verdict(
+        len(set(outcomes)) == 1, {"lo": min(ratios), "hi": max(ratios), "outcomes": outcomes}
+    )
+
+
+def vertex_pull_rule(
+    pull: tuple[Mapping[str, float], Mapping[str, float]],
+    push: tuple[Mapping[str, float], Mapping[str, float]],
+) -> Verdict:
     """Fig 4 (a): :func:`convexity_rule` for the pulled and the pushed vertex, ``(FNI, SNI)``.
 
     Numbers: ``pull`` and ``push``, the two :class:`Verdict` s.
@@ -141,9 +196,12 @@ def vertex_pull_rule(pull: tuple[float, float], push: tuple[float, float]) -> Ve
 
 
 def static_pull_rule(
-    fni: float, sni: float, cauchy: float | None, second_gradient: float | None
+    fni: Mapping[str, float],
+    sni: Mapping[str, float],
+    cauchy: Mapping[str, float] | None,
+    second_gradient: Mapping[str, float] | None,
 ) -> Verdict:
-    """Fig 4/5 (b): the convexity rule for the lattices and for the continua.
+    """Fig 4/5 (b): :func:`convexity_rule` for the lattices and for the continua.
 
     Fails when a continuum was not computed. Numbers: ``discrete`` (a Verdict)
     and ``continua`` (a Verdict, or None when not computed).
@@ -154,6 +212,48 @@ def static_pull_rule(
         cont = convexity_rule(cauchy, second_gradient)
     return Verdict(
         disc.holds and cont is not None and cont.holds, {"discrete": disc, "continua": cont}
+    )
+
+
+def variants_rule(fni: Mapping[str, float], readings: Mapping[str, Mapping[str, float]]) -> Verdict:
+    """Does ANY reading of SNI (ball, ring, weighted rings) satisfy the convexity claim?
+
+    :func:`convexity_rule` of FNI against each reading; holds when at least one
+    does. Numbers: ``each`` (label -> Verdict), ``passing`` (labels that hold).
+    """
+    if not readings:
+        raise ValueError("variants_rule needs at least one SNI reading")
+    each = {label: convexity_rule(fni, m) for label, m in readings.items()}
+    passing = [label for label, v in each.items() if v.holds]
+    return Verdict(bool(passing), {"each": each, "passing": passing})
+
+
+def matched_speed_rule(
+    equal: tuple[Mapping[str, float], Mapping[str, float]],
+    matched: tuple[Mapping[str, float], Mapping[str, float]],
+) -> Verdict:
+    """Does the FNI/SNI contrast seen at one speed survive at matched speeds?
+
+    ``equal`` holds the local measures ``(FNI, SNI)`` of a pull at the same
+    speed per step, ``matched`` those of the pull at speeds proportional to
+    each stencil's propagation diffusivity. The contrast is FNI being less
+    convex locally: a larger local-hull defect (ratio > 1) and a more negative
+    smallest turn. Holds when there is a contrast at equal speed and it is still
+    there at matched speed (otherwise the contrast was a speed effect).
+    Numbers: ``equal_ratio``, ``matched_ratio``, ``equal_contrast``,
+    ``matched_contrast``.
+    """
+
+    def contrast(pair: tuple[Mapping[str, float], Mapping[str, float]]) -> tuple[float, bool]:
+        (t1, d1), (t2, d2) = _local(pair[0]), _local(pair[1])
+        q = ratio(d1, d2)
+        return q, bool(q > 1.0 and t1 < t2)
+
+    qe, ce = contrast(equal)
+    qm, cm = contrast(matched)
+    return Verdict(
+        ce and cm,
+        {"equal_ratio": qe, "matched_ratio": qm, "equal_contrast": ce, "matched_contrast": cm},
     )
 
 

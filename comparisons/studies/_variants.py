@@ -22,7 +22,9 @@ nodes 1-3 along both edges, local-hull defect; see
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -74,42 +76,54 @@ def _pulled(name: str, speed: float):
     return parse_scene(doc, source=base.source)
 
 
+def _direct(scene: Any) -> np.ndarray:
+    """Final positions of a scene: the direct equilibrium or the scene's run."""
+    import discrete
+
+    if scene.run.method == "direct":
+        return np.asarray(discrete.equilibrium(scene.model))
+    return np.asarray(discrete.simulate(scene.model, **scene.run.simulate_options()).positions)
+
+
 def convexity_variants(
-    speeds: tuple[float, ...] = (0.01, 0.001), matched: float | None = 0.01
+    speeds: tuple[float, ...] = (0.01, 0.001),
+    matched: float | None = 0.01,
+    *,
+    run: Callable[[Any], np.ndarray] | None = None,
 ) -> list[dict]:
     """One row per neighbourhood: diffusivity, static and dynamic local measures.
+
+    ``run`` maps a scene to its final positions (default: the direct
+    equilibrium of a static scene, else its run as the scene says); the report
+    passes a cached runner, so a second build recomputes nothing.
 
     Returns a list of ``{"label", "diffusivity", "static": {...}, "dynamic": {v: {...}},
     "matched": {"speed": v, **measures}}``.
     """
-    import discrete
-
     from ..scenes import load_scene
 
+    final = _direct if run is None else run
     rows = []
     d_fni = None
     for var in VARIANTS:
         static = load_scene(var.static)
         lat = static.model.lattice
         vertex = tuple(int(i) for i in static.model.leaders[-1].indices[0])
-        x = discrete.equilibrium(static.model)
         row = {
             "label": var.label,
             "diffusivity": float(lat.stencil.diffusivity),
-            "static": local_at_vertex(x, vertex, lat.spacing),
+            "static": local_at_vertex(final(static), vertex, lat.spacing),
             "dynamic": {},
         }
         if d_fni is None:
             d_fni = row["diffusivity"]
         dyn_vertex = tuple(int(i) for i in load_scene(var.dynamic).model.leaders[0].indices[0])
         for v in speeds:
-            sc = _pulled(var.dynamic, v)
-            res = discrete.simulate(sc.model, **sc.run.simulate_options())
-            row["dynamic"][v] = local_at_vertex(res.positions, dyn_vertex, lat.spacing)
+            x = final(_pulled(var.dynamic, v))
+            row["dynamic"][v] = local_at_vertex(x, dyn_vertex, lat.spacing)
         if matched is not None:
             v = matched * row["diffusivity"] / d_fni
-            sc = _pulled(var.dynamic, v)
-            res = discrete.simulate(sc.model, **sc.run.simulate_options())
-            row["matched"] = {"speed": v, **local_at_vertex(res.positions, dyn_vertex, lat.spacing)}
+            x = final(_pulled(var.dynamic, v))
+            row["matched"] = {"speed": v, **local_at_vertex(x, dyn_vertex, lat.spacing)}
         rows.append(row)
     return rows

@@ -175,14 +175,21 @@ def test_lattice_and_field_panels_share_one_colour_map_and_scale() -> None:
     ]
     with figure_style():
         fig = P.panels_figure(panels, ncols=2, share=True)
-    scat = [c for c in fig.axes[0].collections if c.get_array() is not None]
+    from matplotlib.collections import PathCollection
+
+    mapped = [c for c in fig.axes[0].collections if c.get_array() is not None]
+    scat = [c for c in mapped if isinstance(c, PathCollection)]
+    cells = [c for c in mapped if not isinstance(c, PathCollection)]
     tri = [c for c in fig.axes[1].collections if c.get_array() is not None]
-    assert len(scat) == 1 and len(tri) == 1
-    assert scat[0].get_cmap() == tri[0].get_cmap()  # the same colours, not only the name
+    assert len(scat) == 1 and len(cells) == 1 and len(tri) == 1
+    for c in (scat[0], cells[0]):  # dots and cells: the same colours as the field, not a name
+        assert c.get_cmap() == tri[0].get_cmap()
     assert scat[0].get_cmap().name == P.FIELD_CMAP
-    top = float(fe.magnitude.max())  # larger than the lattice's |u|: one scale for both
-    assert scat[0].get_clim() == tri[0].get_clim() == (0.0, top)
-    assert np.allclose(scat[0].get_array(), np.linalg.norm((x - X).reshape(-1, 2), axis=1))
+    top = float(fe.magnitude.max())  # larger than the lattice's |u|: one scale for all
+    assert scat[0].get_clim() == cells[0].get_clim() == tri[0].get_clim() == (0.0, top)
+    mag = np.linalg.norm((x - X).reshape(-1, 2), axis=1)
+    assert np.allclose(scat[0].get_array(), mag)
+    assert np.allclose(cells[0].get_array(), mag)  # the lattice's cells carry its own |u|
     assert fig.axes[0].get_xlim() == fig.axes[1].get_xlim()
     assert fig.axes[0].get_ylim() == fig.axes[1].get_ylim()
     with pytest.raises(P.PlotError, match="reference"):

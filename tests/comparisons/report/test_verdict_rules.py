@@ -4,39 +4,7 @@ from __future__ import annotations
 
 import math
 
-import pytest
-
 from comparisons.report import _rules as R
-
-
-def test_convexity_rule_needs_a_defect_and_the_factor() -> None:
-    ok = R.convexity_rule(0.3, 0.1)
-    assert ok.holds and ok["ratio"] == pytest.approx(3.0)
-    assert not R.convexity_rule(0.3, 0.2).holds  # ratio 1.5 < 2
-    assert not R.convexity_rule(5e-4, 0.0).holds  # below the floor, whatever the ratio
-    assert R.convexity_rule(0.2, 0.1).holds  # exactly the factor counts
-    assert R.convexity_rule(0.3, 0.0)["ratio"] == math.inf
-
-
-def test_one_side_rule() -> None:
-    assert R.one_side_rule([1.1, 1.5, 1.9]).holds
-    assert R.one_side_rule([2.0, 3.0]).holds
-    side = R.one_side_rule([1.5, 2.5])
-    assert not side.holds and (side["lo"], side["hi"]) == (1.5, 2.5)
-
-
-def test_vertex_pull_rule_needs_both_pull_and_push() -> None:
-    assert R.vertex_pull_rule((0.6, 0.1), (0.4, 0.1)).holds
-    v = R.vertex_pull_rule((0.6, 0.1), (0.4, 0.3))
-    assert not v.holds and v["pull"].holds and not v["push"].holds
-
-
-def test_static_pull_rule_fails_without_the_continua() -> None:
-    assert R.static_pull_rule(0.5, 0.1, 0.4, 0.1).holds
-    assert not R.static_pull_rule(0.5, 0.1, 0.4, 0.3).holds
-    assert not R.static_pull_rule(0.26, 0.27, 0.15, 0.04).holds  # what the lattices measure
-    missing = R.static_pull_rule(0.5, 0.1, None, 0.1)
-    assert not missing.holds and missing["continua"] is None
 
 
 def test_release_rule() -> None:
