@@ -36,7 +36,6 @@ from ._rules import (
     DEFECT_FLOOR,
     REFLEX_DEG,
     one_side_rule,
-    ratio,
     static_pull_rule,
     variants_rule,
     vertex_pull_rule,
@@ -103,7 +102,9 @@ def _variant_rows(fni: dict, readings: dict[str, tuple[dict, float]], rule: Any)
     return [["FNI", fni["D"], fni["m"]["turn_min"], fni["m"]["hull_defect"], 1.0, "—"], *rows]
 
 
-_VARIANT_COLUMNS = ["reading", "D", "min turn (deg)", "local hull", "FNI / reading", "claim"]
+_VARIANT_COLUMNS = ["reading", "D", "min turn / deg", "local hull / a", "FNI / reading", "claim"]
+#: The hull defects of the whole boundary, kept as labelled extras beside the local measures.
+_EXTRA = ["hull near (extra) / a", "hull global (extra) / a"]
 
 
 @register_section(40, "Fig 4 (a): vertex pulled and pushed, FNI vs SNI")
@@ -124,7 +125,7 @@ def fig4_dynamic(ctx: ReportContext) -> Section:
         action = "pulled" if "pull" in scene.name else "pushed"
         e = rec.energy[-1] if rec.energy is not None else None
         u = np.linalg.norm(x[-1, -1] - scene.model.x0()[-1, -1])
-        rows.append([scene.name, rec.t, fmt(u), *local_cells(m), near, glob, e])
+        rows.append([f"{label} {action}", rec.t, float(u), *local_cells(m), near, glob, e])
         if scene.name in names[:4]:
             panels.append(
                 Panel(
@@ -206,16 +207,16 @@ def fig4_dynamic(ctx: ReportContext) -> Section:
         ],
         tables=[
             Table(
-                "Local convexity at the moved vertex (angles in degrees, lengths in a)",
-                ["scene", "t", "|u_vertex|", *LOCAL_COLUMNS]
-                + [f"hull defect <= {NEAR_RADIUS:g} a (extra)", "hull defect global (extra)"]
-                + ["DEE"],
+                "Local convexity at the moved vertex",
+                ["shape", "t", "|u_vertex| / a", *LOCAL_COLUMNS, *_EXTRA, "DEE"],
                 rows,
                 note="turn n: signed turning angle of the boundary at the n-th boundary node "
                 "from the vertex, the smaller of the two edges (negative = re-entrant); local "
-                "hull: convexity defect of the vertex and its nodes 1-3 on each side. The hull "
-                "defects are the distance from the convex hull of the whole boundary, within "
-                f"{NEAR_RADIUS:g} a of the vertex and anywhere: they measure the sag of a side.",
+                "hull: convexity defect of the vertex and its nodes 1-3 on each side. Extra "
+                "columns, not used by the rule: the hull defects, distances from the convex hull "
+                f"of the whole boundary, within {NEAR_RADIUS:g} a of the vertex (near) and "
+                "anywhere (global); they mostly measure the sag of a side. Scenes in the order "
+                "of the parameter table.",
             ),
             Table(
                 "Pulled vertex, every SNI reading against FNI (same scene, same speed)",
@@ -227,8 +228,8 @@ def fig4_dynamic(ctx: ReportContext) -> Section:
             ),
             Table(
                 "Pulled vertex over the pull: FNI vs SNI (ball)",
-                ["t", "|u_vertex|", "min turn FNI", "min turn SNI", "local hull FNI"]
-                + ["local hull SNI", "claim"],
+                ["t", "|u_vertex| / a", "min turn FNI / deg", "min turn SNI / deg"]
+                + ["local hull FNI / a", "local hull SNI / a", "claim"],
                 sweep,
                 note="The same scenes stopped earlier: the rule decides "
                 + (
@@ -368,15 +369,15 @@ def fig5_static(ctx: ReportContext) -> Section:
         ],
         tables=[
             Table(
-                "Local convexity at the pulled vertex (angles in degrees, lengths in a)",
-                ["shape", *LOCAL_COLUMNS, "FE error est."]
-                + [f"hull defect <= {NEAR_RADIUS:g} a (extra)", "hull defect global (extra)"]
-                + ["FE error est. (extra)"],
+                "Local convexity at the pulled vertex",
+                ["shape", *LOCAL_COLUMNS, "FE error / a", *_EXTRA, "FE error near / a"],
                 rows,
                 note="FE shapes are the images of the lattice's boundary nodes under the FE "
                 "displacement, so every shape is measured at the same material points. FE "
-                "error estimates: the change of the local-hull defect (and of the hull defect "
-                "within the radius) between refinement levels L and L+1.",
+                "error estimates: the change of the local-hull defect (and of the near hull "
+                "defect) between refinement levels L and L+1. Extra columns as in Fig 4 (a): "
+                f"hull defects within {NEAR_RADIUS:g} a of the vertex (near) and anywhere "
+                "(global), not used by the rule.",
             ),
             Table(
                 "Every SNI reading against FNI (static pull)",
@@ -400,10 +401,7 @@ def fig5_static(ctx: ReportContext) -> Section:
         ),
         summary={
             "FNI/SNI local-hull ratio": disc["ratio"],
-            "Cauchy/SG local-hull ratio": ratio(
-                local.get("cauchy", {}).get("hull_defect", np.nan),
-                local.get("second_gradient", {}).get("hull_defect", 0.0),
-            ),
+            "Cauchy/SG local-hull ratio": None if cont is None else cont["ratio"],
             "any SNI reading satisfies": var_rule.holds,
         },
     )

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..studies import PULL, convexity_variants
+from ..studies import PULL, VARIANTS, convexity_variants
 from ._context import ReportContext, Section, Table, fmt, register_section
 from ._rules import matched_speed_rule, variants_rule
 
@@ -87,10 +87,10 @@ def fig4_matched(ctx: ReportContext) -> Section:
         ),
         tables=[
             Table(
-                f"Vertex pulled {PULL:g} a per axis along the diagonal: equal vs matched speed "
-                "(angles in degrees, lengths in a)",
-                ["reading", "D", "D / D_FNI", "v equal", "min turn", "local hull", "v matched"]
-                + ["min turn", "local hull", "contrast"],
+                f"Vertex pulled {PULL:g} a per axis along the diagonal: equal vs matched speed",
+                ["reading", "D", "D / D_FNI", "v equal", "min turn equal / deg"]
+                + ["local hull equal / a", "v matched", "min turn matched / deg"]
+                + ["local hull matched / a", "contrast"],
                 table,
                 note="D: propagation diffusivity of the stencil (SNI's ball spreads a load "
                 f"{fmt(rows[1]['diffusivity'] / fni['diffusivity'])} x as far per step as FNI). "
@@ -101,10 +101,18 @@ def fig4_matched(ctx: ReportContext) -> Section:
         ],
         verdict=at_matched.holds,
         verdict_text=text,
-        parameters="\n".join(
-            f"[{r['label']}] pull {PULL:g} a per axis at {fmt(SPEED)} and "
-            f"{fmt(r['matched']['speed'])} per step"
-            for r in rows
+        parameters=(
+            "The Fig 4 (a) scene of each reading ("
+            + ", ".join(v.dynamic for v in VARIANTS)
+            + f") with the leader's velocity replaced, run until the vertex has moved "
+            f"{PULL:g} a per axis, record final: "
+            + "; ".join(
+                f"{r['label']} at {fmt(SPEED)} (equal) and {fmt(r['matched']['speed'])} "
+                f"(matched) per step, {round(PULL / SPEED)} and "
+                f"{round(PULL / r['matched']['speed'])} steps"
+                for r in rows
+            )
+            + "."
         ),
         summary={
             "FNI/SNI local-hull ratio, equal speed": ball["equal_ratio"],
