@@ -62,9 +62,15 @@ def defect_label(defect: float) -> str:
     return f"defect {defect:.3g} a"
 
 
+#: A local-hull defect below this (units of a) is round-off of a straight side: printed as 0.
+ROUNDOFF = 1e-12
+
+
 def local_label(measures: dict[str, float]) -> str:
     """How the local measures are printed on a figure: smallest turn, local-hull defect."""
-    return f"min turn {measures['turn_min']:.3g}\u00b0, local hull {measures['hull_defect']:.3g} a"
+    hull = measures["hull_defect"]
+    hull = 0.0 if hull < ROUNDOFF else hull
+    return f"min turn {measures['turn_min']:.3g}\u00b0, local hull {hull:.3g} a"
 
 
 def draw_convexity(
@@ -141,7 +147,7 @@ def draw_local(
     w = convexity_witness(local, unit=p.unit)
     hv = np.vstack([w.hull, w.hull[:1]])
     ax.plot(hv[:, 0], hv[:, 1], "--", color=p.color, lw=1.0, alpha=hull_alpha, gid=LOCAL_HULL_GID)
-    if w.point is not None and w.defect > 0:
+    if w.point is not None and w.defect >= ROUNDOFF:
         seg = np.stack([w.point, w.foot])
         ax.plot(seg[:, 0], seg[:, 1], color=COLORS["defect"], lw=1.8, gid=DEFECT_GID, zorder=6)
     nodes = np.delete(local, NODES, axis=0)  # nodes 3, 2, 1 before and 1, 2, 3 after the vertex

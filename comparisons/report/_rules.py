@@ -149,7 +149,7 @@ def convexity_rule(first: Mapping[str, float], second: Mapping[str, float]) -> V
     """
     t1, d1 = _local(first)
     t2, d2 = _local(second)
-    d1, d2 = (d if d > ROUNDOFF else 0.0 for d in (d1, d2))  # a straight side is convex
+    d1, d2 = (d if d >= ROUNDOFF else 0.0 for d in (d1, d2))  # a straight side is convex
     r1, r2 = reflex(first), reflex(second)
     q = ratio(d1, d2)
     holds = bool(r1 and d1 > DEFECT_FLOOR and (not r2 or q >= CONVEXITY_FACTOR))
