@@ -257,8 +257,9 @@ def _static_shapes(ctx: ReportContext, cf: Any, cs: Any) -> dict[str, tuple[np.n
         "FNI (discrete)": (grid(cf, cf.u_discrete), None, "FNI"),
         "SNI ball (discrete)": (grid(cs, cs.u_discrete), None, "SNI ball"),
     }
+    ss_name = cs.scene
     for label, (_, static) in READINGS.items():
-        if static not in ("fig5-static-sni",):
+        if static != ss_name:  # the ball's equilibrium is the comparison's own
             sc = ctx.scene(static)
             shapes[f"{label} (discrete)"] = (np.asarray(ctx.run(sc).positions), None, label)
     for cmp in (cf, cs):

@@ -34,7 +34,7 @@ __all__ = [
 LOCAL_COLUMNS = ["turn 1 / deg", "turn 2 / deg", "turn 3 / deg", "min turn / deg", "local hull / a"]
 
 #: SNI readings beyond the ball: label -> (Fig 4 (a) scene, Fig 5 (b) scene).
-READINGS = {v.label: (v.dynamic, v.static) for v in VARIANTS if v.label not in ("FNI",)}
+READINGS = {v.label: (v.dynamic, v.static) for v in VARIANTS if v.label != "FNI"}
 
 
 def reading_label(scene: Any) -> str:
