@@ -22,6 +22,14 @@ __all__ = ["critical_study", "digits", "STUDY_ARRAYS"]
 #: The array fields of a plateau study, stored as lists.
 STUDY_ARRAYS = ("delta", "thresholds", "t_open", "duration", "split_step")
 
+#: The bracket of the notched system's critical threshold: with 1.18 the load
+#: breaks two bonds and the tip is then held for good, with 1.1761 the body
+#: splits (runs of 3000 steps; the notched scene's description lists the
+#: outcomes over s_f). The band of stable seven-bond cracks just below 1.1761
+#: (the fig16 scene) is a second, separate change of outcome; the bisection
+#: starts above it.
+STABLE_ABOVE, SPLITTING_BELOW = 1.18, 1.1761
+
 
 def critical_study(ctx: ReportContext, model: Any, steps: int):
     """Bisection to 1e-4, refined bisection, plateau study; cached as JSON by content hash."""
@@ -37,7 +45,9 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
 
     tiny = ctx.config.tiny
     fine_tol = 1e-9 if tiny else 1e-12
-    deltas = [1e-3, 1e-5, 1e-7] if tiny else [10.0**-k for k in range(2, 11)]
+    # from 1e-4 down: farther from s_c the run splits while the load still rises
+    # (no plateau to measure); below 1e-11 the distance nears the 1e-12 the threshold is known to
+    deltas = [1e-4, 1e-6, 1e-8] if tiny else [10.0**-k for k in range(4, 12)]
     key = model_key(model, kind="critical-study", steps=steps, fine_tol=fine_tol, deltas=deltas)
     path = ctx.cache_dir / "fracture" / f"{key}.json"
     if ctx.config.use_cache and path.exists():
@@ -56,7 +66,9 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
         except (KeyError, TypeError, ValueError) as e:  # stale or corrupt: recompute
             ctx.status(f"ignoring cache entry {path.name}: {e}")
     ctx.status("fig16-notch: critical threshold by bisection")
-    search = critical_threshold(model, stable=2.62, splitting=2.4, steps=steps, tol=1e-4)
+    search = critical_threshold(
+        model, stable=STABLE_ABOVE, splitting=SPLITTING_BELOW, steps=steps, tol=1e-4
+    )
     fine = critical_threshold(
         model,
         stable=search.stable,

@@ -42,8 +42,16 @@ __all__ = [
     "decay_rule",
     "appendix_rule",
     "uniaxial_rule",
+    "GAP_MARGIN",
+    "PAPER_FACTOR",
+    "PAPER_SIGMA2",
+    "within_factor",
     "crack_outcome_rule",
+    "crack_timing_rule",
+    "PAPER_STABLE_BY",
+    "PAPER_SPLIT_AT",
     "notch_rule",
+    "NOTCH_GROWTH",
     "plateau_rule",
 ]
 
@@ -69,8 +77,6 @@ GOOD_FIT = 0.5
 RISE = 1e-9
 #: Appendix: the DEE "never increases" if no step raises it by more than this fraction of E(0).
 MONOTONE = 1e-12
-#: Fig 13: the stepped equilibrium agrees with the direct solve within this (units of a).
-DIRECT_AGREES = 1e-6
 #: Fig 16: the energy balance holds if (E_b + E^D crack) / E^D notched is within this of 1.
 BALANCE_TOL = 0.05
 #: Fig 18: "abrupt": the DEE falls below this fraction of its plateau value ...
@@ -237,12 +243,43 @@ def appendix_rule(rise: float, virtual_rise: float, spread_1d: float, spread_2d:
 # ------------------------------------------------------------ fracture
 
 
-def uniaxial_rule(reached: bool, gap: float, stress_squared: float) -> Verdict:
-    """Fig 13: equilibrium reached, within :data:`DIRECT_AGREES` of the direct solve, stress > 0.
+#: Fig 13: the stepped equilibrium may differ from the direct solve by this many times
+#: the distance the stepping's stop leaves to its fixed point (see :func:`uniaxial_rule`).
+GAP_MARGIN = 2.0
+#: Fig 13-15: "of the paper's order": our number within this factor of the paper's.
+PAPER_FACTOR = 2.0
+#: Fig 13: the paper's discrete stress, (sigma^D)^2 = 12.5 / 382 (eq. 3, alpha = 1).
+PAPER_SIGMA2 = 12.5 / 382
 
-    Numbers: ``gap`` (units of a).
+
+def within_factor(ours: float, paper: float, factor: float = PAPER_FACTOR) -> bool:
+    """Whether ``paper / factor <= ours <= paper * factor`` (positive numbers; NaN fails)."""
+    return bool(ours > 0 and paper > 0 and paper / factor <= ours <= paper * factor)
+
+
+def uniaxial_rule(reached: bool, gap: float, bound: float, stress_squared: float) -> Verdict:
+    """Fig 13: an honest equilibrium, and a stress of the paper's order.
+
+    Equilibrium: the stepping stopped by its own criterion (``reached``) and its
+    positions differ from the direct sparse solve by at most ``GAP_MARGIN *
+    bound``, where ``bound`` is what a stop at that per-step move leaves to the
+    fixed point (the geometric tail ``move * rho / (1 - rho)`` of the slowest
+    mode, measured). Order: ``(sigma^D)^2`` within :data:`PAPER_FACTOR` of
+    :data:`PAPER_SIGMA2`. Numbers: ``gap``, ``bound`` (units of a),
+    ``ratio`` (ours / paper), ``equilibrium``, ``paper`` (bools).
     """
-    return Verdict(bool(reached) and gap < DIRECT_AGREES and stress_squared > 0, {"gap": gap})
+    eq = bool(reached) and gap <= GAP_MARGIN * bound
+    paper = within_factor(stress_squared, PAPER_SIGMA2)
+    return Verdict(
+        eq and paper,
+        {
+            "gap": gap,
+            "bound": bound,
+            "ratio": ratio(stress_squared, PAPER_SIGMA2),
+            "equilibrium": eq,
+            "paper": paper,
+        },
+    )
 
 
 def crack_outcome_rule(stable_split: int | None, splitting_split: int | None) -> Verdict:
@@ -254,18 +291,54 @@ def crack_outcome_rule(stable_split: int | None, splitting_split: int | None) ->
     return Verdict(stable and split, {"stable": stable, "split": split})
 
 
-def notch_rule(
-    split_step: int | None, last_break: int | None, steps: int, balance: float
-) -> Verdict:
-    """Fig 16/17: a stable crack and the energy balance.
+#: Fig 14: the paper's crack stops growing at about this step (s_f = 1.17) ...
+PAPER_STABLE_BY = 160
+#: ... and Fig 15's body is split at about this step (s_f = 1.12).
+PAPER_SPLIT_AT = 250
 
-    Stable: the body stays whole and no bond breaks in the second half of the
-    ``steps`` run. Balance: ``|balance - 1| < BALANCE_TOL``.
-    Numbers: ``stable``, ``balance_ok`` (bools).
+
+def crack_timing_rule(stable_by: int | None, split_at: int | None) -> Verdict:
+    """Fig 14/15: the times of the two outcomes within :data:`PAPER_FACTOR` of the paper's.
+
+    ``stable_by``: the last break of the stable run; ``split_at``: the split step
+    of the other (None fails). Numbers: ``stable_ratio``, ``split_ratio``
+    (ours / paper), ``stable_ok``, ``split_ok`` (bools).
     """
+    sb = float("nan") if stable_by is None else float(stable_by)
+    sa = float("nan") if split_at is None else float(split_at)
+    ok_b, ok_s = within_factor(sb, PAPER_STABLE_BY), within_factor(sa, PAPER_SPLIT_AT)
+    return Verdict(
+        ok_b and ok_s,
+        {
+            "stable_ratio": sb / PAPER_STABLE_BY,
+            "split_ratio": sa / PAPER_SPLIT_AT,
+            "stable_ok": ok_b,
+            "split_ok": ok_s,
+        },
+    )
+
+
+#: Fig 16: "the crack grows": at least this many bonds broken by the load.
+NOTCH_GROWTH = 4
+
+
+def notch_rule(
+    split_step: int | None, last_break: int | None, steps: int, balance: float, grown: int
+) -> Verdict:
+    """Fig 16/17: the notch grows, the crack then stays, and the energy balance.
+
+    Grows: ``grown`` (bonds broken by the load) ``>= NOTCH_GROWTH``. Stable: the
+    body stays whole and no bond breaks in the second half of the ``steps``
+    run. Balance: ``|balance - 1| < BALANCE_TOL``.
+    Numbers: ``grows``, ``stable``, ``balance_ok`` (bools).
+    """
+    grows = grown >= NOTCH_GROWTH
     stable = split_step is None and (last_break is None or last_break < steps / 2)
     ok = bool(abs(balance - 1) < BALANCE_TOL)
-    return Verdict(bool(stable and ok), {"stable": bool(stable), "balance_ok": ok})
+    return Verdict(
+        bool(grows and stable and ok),
+        {"grows": bool(grows), "stable": bool(stable), "balance_ok": ok},
+    )
 
 
 def plateau_rule(

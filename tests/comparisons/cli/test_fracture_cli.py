@@ -14,16 +14,16 @@ def test_crack_verb_writes_measures_and_griffith(tmp_path, capsys):
     out = tmp_path / "f16"
     assert main(["crack", "fig16-notch", "--out", str(out)]) == 0
     doc = json.loads((out / "crack.json").read_text())
-    assert doc["broken"] == 7 and doc["defects"] == 6 and doc["broken_by_load"] == 1
-    assert doc["crack_length"] == 2.5 and doc["tip"] == [4.5, 2.0] and doc["side"] == "bottom"
-    assert doc["split"] is False and doc["last_break"] == 259 and doc["leaders_stop"] == 360
+    assert doc["broken"] == 13 and doc["defects"] == 6 and doc["broken_by_load"] == 7
+    assert doc["crack_length"] == 5.5 and doc["tip"] == [4.5, 5.0] and doc["side"] == "bottom"
+    assert doc["split"] is False and doc["last_break"] == 527 and doc["leaders_stop"] == 480
     g = doc["griffith"]
-    assert g["l"] == 1 and g["beta"] == pytest.approx(21.4792, rel=1e-4)
+    assert g["l"] == 7 and g["beta"] == pytest.approx(0.510826, rel=1e-4)
     with np.load(out / "crack.npz") as z:
         t = doc["t"]
         assert z["steps"].shape == (t + 1,) and z["length"].shape == (t + 1,)
         assert z["tip"].shape == (t + 1, 2) and z["energy"].shape == (t + 1,)
-        assert z["broken"].shape == (7, 2, 2) and z["components"].max() == 1
+        assert z["broken"].shape == (13, 2, 2) and z["components"].max() == 1
     assert "fig16-notch" in capsys.readouterr().out
 
 
@@ -46,17 +46,18 @@ def test_crack_verb_refuses_a_scene_without_fracture(tmp_path, capsys):
 
 def test_critical_verb_brackets_the_threshold(tmp_path):
     out = tmp_path / "crit"
-    args = ["critical", "fig16-notch", "--stable", "2.62", "--splitting", "2.4"]
-    assert main([*args, "--steps", "1500", "--tol", "1e-3", "--out", str(out), "--quiet"]) == 0
+    args = ["critical", "fig16-notch", "--stable", "1.18", "--splitting", "1.1761"]
+    assert main([*args, "--steps", "1500", "--tol", "1e-5", "--out", str(out), "--quiet"]) == 0
     doc = json.loads((out / "critical.json").read_text())
-    assert doc["width"] <= 1e-3
-    assert doc["splitting"] < 2.5791972851 < doc["stable"]
+    assert doc["width"] <= 1e-5
+    assert doc["splitting"] < 1.17620893711 < doc["stable"]
     assert all(e["split"] == (e["threshold"] <= doc["splitting"]) for e in doc["evaluations"])
 
 
 def test_critical_verb_rejects_a_wrong_bracket(tmp_path, capsys):
     out = tmp_path / "bad"
-    args = ["critical", "fig16-notch", "--stable", "2.4", "--splitting", "2.62", "--steps", "1500"]
+    args = ["critical", "fig16-notch", "--stable", "1.1761", "--splitting", "1.18"]
+    args += ["--steps", "1500"]
     assert main([*args, "--out", str(out)]) == 2
     assert "stable" in capsys.readouterr().err
     assert not out.exists()
@@ -64,8 +65,9 @@ def test_critical_verb_rejects_a_wrong_bracket(tmp_path, capsys):
 
 def test_small_plateau_study_prefers_the_logarithmic_law(tmp_path):
     out = tmp_path / "study"
-    args = ["critical", "fig16-notch", "--stable", "2.62", "--splitting", "2.4", "--steps", "1500"]
-    args += ["--study", "--deltas", "1e-3,1e-5,1e-7", "--fine-tol", "1e-9", "--quiet"]
+    args = ["critical", "fig16-notch", "--stable", "1.18", "--splitting", "1.1761"]
+    args += ["--steps", "1500"]
+    args += ["--study", "--deltas", "1e-4,1e-6,1e-8", "--fine-tol", "1e-9", "--quiet"]
     assert main([*args, "--out", str(out)]) == 0
     study = json.loads((out / "critical.json").read_text())["study"]
     assert study["fit"]["best"] == "logarithmic"
@@ -77,7 +79,8 @@ def test_small_plateau_study_prefers_the_logarithmic_law(tmp_path):
 @pytest.mark.slow
 def test_full_plateau_study(tmp_path):
     out = tmp_path / "full"
-    args = ["critical", "fig16-notch", "--stable", "2.62", "--splitting", "2.4", "--steps", "3000"]
+    args = ["critical", "fig16-notch", "--stable", "1.18", "--splitting", "1.1761"]
+    args += ["--steps", "3000"]
     assert main([*args, "--study", "--figures", "--quiet", "--out", str(out)]) == 0
     study = json.loads((out / "critical.json").read_text())["study"]
     fit = study["fit"]

@@ -28,26 +28,54 @@ def sections(tmp_path_factory):
     return out
 
 
+#: The verdicts as measured, and what decides the two that fail: fig14's crack
+#: stops growing at 372 (2.3 x the paper's ~160); the notched crack's energy
+#: balance is 0.92 (5 % allowed).
+VERDICTS = {"Fig 13": True, "Fig 14/15": False, "Fig 16/17": False, "Fig 18": True}
+
+
 @pytest.mark.parametrize("name", [t.rstrip(":") for t in FRACTURE_TITLES])
-def test_fracture_section_holds(sections, name):
+def test_fracture_section_builds_with_its_measured_verdict(sections, name):
     s = sections[name]
     assert s.error is None
-    assert s.verdict is True, s.verdict_text
+    assert s.verdict is VERDICTS[name], s.verdict_text
     assert s.figures and s.tables and s.claim and s.parameters
     for f in s.figures:
         assert f.fig.axes  # something was drawn
 
 
+def test_failing_verdicts_fail_for_the_stated_reason(sections):
+    t14 = sections["Fig 14/15"].verdict_text
+    assert "outcomes as the paper" in t14 and "2.33 x the paper's (outside" in t14
+    t16 = sections["Fig 16/17"].verdict_text
+    assert "7 bonds broken by the load" in t16 and "outside the tolerance" in t16
+
+
 def test_griffith_table_in_the_fig16_section(sections):
-    rows = {r[0]: r[1] for r in sections["Fig 16/17"].tables[0].rows}
-    assert rows["l"] == 1 and rows["defects"] == 6
-    assert rows["beta"] == pytest.approx(21.4792, rel=1e-4)
+    s = sections["Fig 16/17"]
+    rows = {r[0]: r[1] for r in s.tables[1].rows}
+    assert rows["l"] == 7 and rows["defects"] == 6
+    assert rows["beta"] == pytest.approx(0.510826, rel=1e-4)
+    paper = {r[0]: (r[1], r[2]) for r in s.tables[2].rows}
+    assert paper["beta (eq. 6)"][1] == 25.7
+    assert paper["(E_b paper + E^D crack) / E^D unbroken"][1] == pytest.approx(1.0144)
+    search = s.tables[0].rows
+    assert any("(scene)" in r[0] and r[1] == 7 and r[3] == "whole" for r in search)
+    assert any(r[3] == "split" for r in search) and any(r[1] == 2 for r in search)
+
+
+def test_fig13_section_puts_the_papers_stress_beside_ours(sections):
+    s = sections["Fig 13"]
+    row = s.tables[0].rows[0]
+    assert row[3] == pytest.approx(0.03182, rel=1e-3) and "12.5 / 382" in row[4]
+    gap, bound = s.summary["gap"], s.summary["gap bound"]
+    assert 0 < gap <= 2 * bound < 1e-8  # the model's own stop, not a looser one
 
 
 def test_fig18_section_finds_the_logarithmic_law(sections):
     s = sections["Fig 18"]
     assert s.summary["growth law"] == "logarithmic"
-    assert s.summary["s_c"] == pytest.approx(2.5791972851, abs=1e-8)
+    assert s.summary["s_c"] == pytest.approx(1.17620893711, abs=1e-8)
 
 
 def test_fig14_section_places_the_critical_threshold_between_the_papers(sections):

@@ -85,10 +85,11 @@ def test_appendix_rule() -> None:
 
 
 def test_uniaxial_rule() -> None:
-    assert R.uniaxial_rule(True, 1e-9, 1.2).holds
-    assert not R.uniaxial_rule(False, 1e-9, 1.2).holds
-    assert not R.uniaxial_rule(True, 1e-3, 1.2).holds
-    assert not R.uniaxial_rule(True, 1e-9, 0.0).holds
+    assert R.uniaxial_rule(True, 2.4e-9, 2.5e-9, 0.032).holds
+    assert not R.uniaxial_rule(False, 2.4e-9, 2.5e-9, 0.032).holds
+    assert not R.uniaxial_rule(True, 1e-6, 2.5e-9, 0.032).holds  # stopped short
+    assert not R.uniaxial_rule(True, 2.4e-9, 2.5e-9, 0.0).holds
+    assert not R.uniaxial_rule(True, 2.4e-9, 2.5e-9, 1.28).holds  # 39 x the paper's
 
 
 def test_crack_outcome_rule() -> None:
@@ -98,12 +99,13 @@ def test_crack_outcome_rule() -> None:
 
 
 def test_notch_rule() -> None:
-    assert R.notch_rule(None, 200, 860, 1.02).holds
-    assert R.notch_rule(None, None, 860, 0.97).holds
-    v = R.notch_rule(None, 600, 860, 1.0)
+    assert R.notch_rule(None, 200, 860, 1.02, 7).holds
+    v = R.notch_rule(None, 200, 860, 1.02, 1)
+    assert not v.holds and not v["grows"]  # one bond is no growth
+    v = R.notch_rule(None, 600, 860, 1.0, 7)
     assert not v.holds and not v["stable"]  # a break in the second half
-    assert not R.notch_rule(700, 200, 860, 1.0).holds  # split
-    v = R.notch_rule(None, 200, 860, 1.2)
+    assert not R.notch_rule(700, 200, 860, 1.0, 7).holds  # split
+    v = R.notch_rule(None, 200, 860, 1.2, 7)
     assert not v.holds and v["stable"] and not v["balance_ok"]
 
 

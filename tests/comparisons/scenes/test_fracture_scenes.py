@@ -50,7 +50,10 @@ def test_fig13_reaches_equilibrium_with_its_direct_solution(runs):
     # the energy rises while the leaders move, then relaxes a little to equilibrium
     e = res.energy
     assert np.argmax(e) == pytest.approx(leaders_stop(scene.model), abs=3)
-    assert e[-1] == pytest.approx(353.33997, rel=1e-6)
+    assert e[-1] == pytest.approx(4.4277581, rel=1e-6)
+    # a moderate pull: (sigma^D)^2 = E^D / A of the paper's order (12.5 / 382)
+    g = griffith_for_model(load_scene("fig16-notch").model, res)
+    assert g.sigma2 == pytest.approx(0.0318200, rel=1e-5)
 
 
 def test_fig13_is_the_unnotched_twin_of_fig16_and_fig18():
@@ -103,21 +106,48 @@ def test_fig15_runs_are_bit_identical(runs):
     assert np.array_equal(res.energy, again.energy)
 
 
-def test_fig16_stable_crack_and_griffith_table(runs):
+def test_fig16_notch_grows_by_seven_bonds_then_stays(runs):
     scene, res = runs["fig16-notch"]
-    assert res.equilibrium_reached and not res.split
-    # the six defects are broken at t = 0 with no energy, the load breaks the tip bond
+    assert not res.split
+    # the six defects are broken at t = 0 with no energy; the load breaks the tip
+    # horizontal, the next one, the two diagonals between them and three bonds of row 4
     assert np.sum(res.broken_step == 0) == 6
     assert np.all(res.broken_energy[res.broken_step == 0] == 0)
     load = res.broken[res.broken_step > 0]
-    assert _pairs(load) == {((4, 2), (5, 2))} and res.broken_step[res.broken_step > 0][0] == 259
+    assert _pairs(load) == {
+        ((4, 2), (5, 2)),
+        ((4, 3), (5, 3)),
+        ((4, 2), (5, 3)),
+        ((4, 3), (5, 2)),
+        ((5, 4), (6, 4)),
+        ((3, 4), (4, 4)),
+        ((4, 5), (5, 5)),
+    }
+    steps = np.sort(res.broken_step[res.broken_step > 0])
+    assert steps[0] == 315 and steps[-1] == 527 < res.t / 2
+    # the run is long past equilibrium: stepping on changes nothing
+    again = discrete.simulate(scene.model, until_equilibrium=True, tol=1e-10, max_steps=5000)
+    assert again.equilibrium_reached and again.t < res.t
+    assert np.max(np.abs(again.positions - res.positions)) < 1e-8
     g = griffith_for_model(scene.model, res)
-    assert g.l == 1 and g.n_defects == 6 and g.n_bonds == 506
-    assert g.sigma2 == pytest.approx(353.33997 / 275.275, rel=1e-6)
-    assert g.beta == pytest.approx(21.4792, rel=1e-4)
-    assert g.breaking_paper == pytest.approx(1.62**2)
-    assert g.breaking_paper < g.breaking_sum < 1.01 * g.breaking_paper  # overshoot of one step
-    assert g.balance_notched == pytest.approx(0.98224, abs=1e-4)
+    assert g.l == 7 and g.n_defects == 6 and g.n_bonds == 506
+    assert g.beta == pytest.approx(0.510826, rel=1e-4)
+    assert g.breaking_paper == pytest.approx(7 * 0.1755**2)
+    assert g.breaking_paper < g.breaking_sum < 1.03 * g.breaking_paper  # overshoot of one step
+    assert g.balance_notched == pytest.approx(0.91984, abs=1e-4)
+
+
+def test_fig16_threshold_sits_inside_a_band_of_seven_bond_cracks(runs):
+    scene, _ = runs["fig16-notch"]
+
+    def outcome(s_f):
+        m = dataclasses.replace(
+            scene.model, fracture=dataclasses.replace(scene.model.fracture, threshold=s_f)
+        )
+        r = discrete.simulate(m, steps=scene.run.steps, record=("final", "broken"))
+        return "split" if r.split else int(np.sum(r.broken_step > 0))
+
+    assert [outcome(s) for s in (1.18, 1.1758, 1.1752, 1.1745)] == [2, 7, 7, "split"]
 
 
 def test_defects_are_honoured(runs):
@@ -131,7 +161,7 @@ def test_defects_are_honoured(runs):
         if (tuple(a), tuple(b)) in defects:
             assert not res.intact[k[r], s[r]]
             assert not res.intact[lat.true_rank[lat.flat(tuple(b))], lat.opposite(s[r])]
-    # without the notch the same load breaks nothing at s_f = 2.62
+    # without the notch the same load breaks nothing at the scene's threshold
     plain = dataclasses.replace(
         scene.model, fracture=dataclasses.replace(scene.model.fracture, defects=())
     )
@@ -144,7 +174,7 @@ def test_fig18_long_plateau_then_abrupt_opening(runs):
     t_stop = leaders_stop(scene.model)
     h = crack_history(scene.model.lattice, res)
     p = plateau(res.broken_step, t_stop, h.split_step)
-    assert p.t_open == 803 and h.split_step == 842
+    assert p.t_open == 999 and h.split_step == 1049
     assert p.duration > t_stop  # the body looks at rest for longer than the loading took
     e = res.energy
     # almost flat: over the quiet interval the DEE changes by < 1 %, ...
@@ -159,6 +189,6 @@ def test_fig18_threshold_is_just_below_the_critical_one(runs):
     s_f = scene.model.fracture.threshold
     fig16 = load_scene("fig16-notch").model
     above = dataclasses.replace(
-        fig16, fracture=dataclasses.replace(fig16.fracture, threshold=s_f + 2e-9)
+        fig16, fracture=dataclasses.replace(fig16.fracture, threshold=s_f + 2e-11)
     )
     assert not discrete.simulate(above, steps=1400).split
