@@ -47,8 +47,13 @@ __all__ = [
 ]
 
 _DEFECT = "#7F7F7F"
-#: Length (units of a) of the stubs marking the two faces of a broken bond.
+#: Length (units of a) of the stubs marking the two faces of a broken bond ...
 STUB = 0.6
+#: ... at most this fraction of the bond's current length each, so a broken bond
+#: always shows a gap in its middle, however little the crack has opened.
+FACE_FRACTION = 0.34
+#: Gid of the markers of held fictitious elements (the frame a side is held by).
+HELD_GID = "held-frame"
 
 
 def broken_ranks(shape: tuple[int, int], broken: np.ndarray) -> np.ndarray:
@@ -77,7 +82,7 @@ def _stubs(flat: np.ndarray, pairs: np.ndarray, length: float = STUB) -> np.ndar
     d = b - a
     n = np.linalg.norm(d, axis=1, keepdims=True)
     u = np.divide(d, n, out=np.zeros_like(d), where=n > 0)
-    ln = np.minimum(length, 0.5 * n)
+    ln = np.minimum(length, FACE_FRACTION * n)
     return np.concatenate([np.stack([a, a + ln * u], 1), np.stack([b, b - ln * u], 1)])
 
 
@@ -89,12 +94,14 @@ def draw_cracked_lattice(
     *,
     t: int | None = None,
     leaders: np.ndarray | None = None,
+    held: np.ndarray | None = None,
     title: str = "",
 ) -> None:
     """Draw one deformed lattice: intact bonds, load-broken bonds red, defects grey.
 
-    A broken bond is drawn as two stubs (:data:`STUB` long) on its two elements,
-    pointing at each other: the faces of the crack.
+    A broken bond is drawn as two stubs on its two elements, pointing at each
+    other with a gap between them (at most :data:`STUB` long, and at most
+    :data:`FACE_FRACTION` of the bond each): the two faces of the crack.
 
     Parameters
     ----------
@@ -106,6 +113,9 @@ def draw_cracked_lattice(
         Draw only the bonds broken by step ``t`` (default: all).
     leaders : (k, 2) float64, optional
         Leader positions (red dots).
+    held : (h, 2) float64, optional
+        Positions of held fictitious elements (a side held by its frame): open
+        red circles, as the paper draws them.
     """
     from matplotlib.collections import LineCollection
 
@@ -123,7 +133,19 @@ def draw_cracked_lattice(
         ax.add_collection(LineCollection(_stubs(flat, defect), colors=_DEFECT, linewidths=1.8))
     if len(load):
         ax.add_collection(
-            LineCollection(_stubs(flat, load), colors=COLORS["broken"], linewidths=2.0)
+            LineCollection(_stubs(flat, load), colors=COLORS["broken"], linewidths=2.2, zorder=3)
+        )
+    if held is not None and len(held):
+        hp = np.asarray(held, dtype=float).reshape(-1, 2)
+        ax.scatter(
+            hp[:, 0],
+            hp[:, 1],
+            s=22,
+            facecolors="none",
+            edgecolors=COLORS["leader"],
+            linewidths=1.0,
+            zorder=4,
+            gid=HELD_GID,
         )
     ax.set_aspect("equal")
     ax.autoscale_view()
@@ -134,19 +156,43 @@ def draw_cracked_lattice(
         ax.set_title(title)
 
 
-def _legend_handles(leaders: bool = False) -> list:
+def _legend_handles(leaders: bool = False, held: bool = False) -> list:
     from matplotlib.lines import Line2D
 
     handles = [
         Line2D([], [], color=COLORS["discrete"], lw=0.6, alpha=0.6, label="intact bond"),
-        Line2D([], [], color=COLORS["broken"], lw=1.4, label="broken by the load"),
+        Line2D([], [], color=COLORS["broken"], lw=1.4, label="broken by the load (faces)"),
         Line2D([], [], color=_DEFECT, lw=1.2, label="defect (t = 0)"),
     ]
     if leaders:
         handles.append(
             Line2D([], [], color=COLORS["leader"], marker="o", ls="", ms=4, label="leader")
         )
+    if held:
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=COLORS["leader"],
+                marker="o",
+                mfc="none",
+                ls="",
+                ms=4.5,
+                label="held frame",
+            )
+        )
     return handles
+
+
+def _legend_below(fig: Figure, handles: list, ncols: int | None = None) -> None:
+    """One figure legend below every axes and its labels (constrained layout makes room)."""
+    if handles:
+        n = ncols or min(len(handles), 4)
+        fig.legend(handles=handles, loc="outside lower center", ncols=n, fontsize=7)
+
+
+def _n(a: np.ndarray | None) -> bool:
+    return a is not None and len(a) > 0
 
 
 def broken_lattice_figure(
@@ -155,6 +201,7 @@ def broken_lattice_figure(
     broken_step: np.ndarray,
     *,
     leaders: np.ndarray | None = None,
+    held: np.ndarray | None = None,
     title: str = "",
     size: tuple[float, float] = FIG_SQUARE,
 ) -> Figure:
@@ -166,13 +213,16 @@ def broken_lattice_figure(
     broken : (m, 2, 2) int
     broken_step : (m,) int
     leaders : (k, 2) float64, optional
+    held : (h, 2) float64, optional
+        Held fictitious elements (open red circles).
     """
     fig = new_figure(size)
     ax = fig.subplots()
-    draw_cracked_lattice(ax, positions, broken, broken_step, leaders=leaders, title=title)
+    draw_cracked_lattice(
+        ax, positions, broken, broken_step, leaders=leaders, held=held, title=title
+    )
     # below the axes and their labels (constrained layout makes room), never over them
-    handles = _legend_handles(leaders is not None and len(leaders) > 0)
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
+    _legend_below(fig, _legend_handles(_n(leaders), _n(held)), ncols=3)
     return fig
 
 
@@ -194,6 +244,7 @@ def crack_snapshots_figure(
     times: Sequence[int],
     *,
     leader_ranks: Sequence[int] = (),
+    held: np.ndarray | None = None,
     ncols: int | None = None,
     suptitle: str | None = None,
 ) -> Figure:
@@ -209,6 +260,8 @@ def crack_snapshots_figure(
         Wanted times; each snapshot shows the bonds broken by its own step.
     leader_ranks : sequence of int
         C-order ranks of true leaders (drawn red at their current position).
+    held : (h, 2) float64, optional
+        Held fictitious elements (open red circles; they do not move).
     """
     traj = np.asarray(trajectory, dtype=float)
     idx = _nearest_records(trajectory_steps, times)
@@ -222,11 +275,12 @@ def crack_snapshots_figure(
         x = traj[i]
         t = int(np.asarray(trajectory_steps)[i])
         lead = x.reshape(-1, 2)[ranks] if ranks.size else None
-        draw_cracked_lattice(ax, x, broken, broken_step, t=t, leaders=lead, title=f"t = {t}")
+        draw_cracked_lattice(
+            ax, x, broken, broken_step, t=t, leaders=lead, held=held, title=f"t = {t}"
+        )
     for ax in axes[n:]:
         ax.set_visible(False)
-    handles = _legend_handles(bool(ranks.size))
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
+    _legend_below(fig, _legend_handles(bool(ranks.size), _n(held)), ncols=3)
     if suptitle:
         fig.suptitle(suptitle)
     return fig
@@ -261,7 +315,19 @@ def crack_energy_figure(
         events=ev[ev > 0],
         markers=dict(markers or {}),
     )
-    return energy_figure([series], log=log, normalise=False, title=title, size=FIG_WIDE)
+    fig = energy_figure([series], log=log, normalise=False, title=title, size=FIG_WIDE)
+    # the history's own legend sits in the axes, over the curves or the twin axis'
+    # ticks: one legend below the axes instead, with the cumulative count named
+    ax = fig.axes[0]
+    handles, _ = ax.get_legend_handles_labels()
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    for tw in fig.axes[1:]:
+        for line in tw.get_lines():
+            line.set_label("broken bonds (cumulative, right axis)")
+            handles.append(line)
+    _legend_below(fig, handles)
+    return fig
 
 
 def crack_history_figure(history: Any, *, markers: Mapping[str, float] | None = None) -> Figure:
@@ -287,9 +353,9 @@ def crack_history_figure(history: Any, *, markers: Mapping[str, float] | None = 
             fontsize=7.5,
             color="#555555",
         )
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = tw.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="center right")
+    h1, _ = ax.get_legend_handles_labels()
+    h2, _ = tw.get_legend_handles_labels()
+    _legend_below(fig, h1 + h2)
     return fig
 
 
@@ -326,7 +392,8 @@ def plateau_figure(study: Any, *, title: str | None = None) -> Figure:
     ax.set_xscale("log")
     ax.set_xlabel("δ = s_c - s_f")
     ax.set_ylabel("steps after the leaders stop")
-    ax.legend(loc="best", fontsize=7)
+    handles, _ = ax.get_legend_handles_labels()
+    _legend_below(fig, handles, ncols=2)
     if title:
         ax.set_title(title)
     return fig

@@ -62,6 +62,23 @@ def _leader_ranks(scene: Any) -> list[int]:
     ]
 
 
+def _held(scene: Any) -> np.ndarray:
+    """Positions of the fictitious elements held by a leader group (a frame held still)."""
+    lat = scene.model.lattice
+    state0 = lat.pad(scene.model.x0())
+    out = []
+    for g in scene.model.leaders:
+        if g.release is not None or not np.isfinite(g.motion.end_time):
+            continue
+        idx = np.asarray(g.index_array).reshape(-1, lat.dim)
+        fict = np.array([not lat.is_true(k) for k in idx], dtype=bool)
+        if fict.any():
+            flat = np.atleast_1d(lat.flat(idx[fict]))
+            end = np.array([g.motion.end_time])
+            out.append(state0[flat] + g.motion.displacement(end)[0])
+    return np.concatenate(out) if out else np.zeros((0, 2))
+
+
 def _snapshots(scene: Any, rec: Any, times: list[int], title: str):
     return crack_snapshots_figure(
         rec.trajectory,
@@ -70,6 +87,7 @@ def _snapshots(scene: Any, rec: Any, times: list[int], title: str):
         rec.broken_step,
         times,
         leader_ranks=_leader_ranks(scene),
+        held=_held(scene),
         suptitle=title,
     )
 
@@ -119,6 +137,7 @@ def fig13(ctx: ReportContext) -> Section:
         np.zeros(0, int),
         title=f"equilibrium, t = {rec.t}",
         leaders=rec.positions.reshape(-1, 2)[_leader_ranks(scene)],
+        held=_held(scene),
     )
     rule = uniaxial_rule(bool(rec.equilibrium_reached), gap, bound, s2)
     return Section(
@@ -199,8 +218,17 @@ def fig14_15(ctx: ReportContext) -> Section:
         )
         figs.append(
             Figure(
-                crack_history_figure(h, markers={"stop": 80}),
-                f"{name}: broken bonds and crack length against time.",
+                crack_history_figure(
+                    h,
+                    markers={"stop": 80}
+                    | (
+                        {f"paper: stable ~{PAPER_STABLE_BY}": PAPER_STABLE_BY}
+                        if name == "fig14-crack-stable"
+                        else {f"paper: split ~{PAPER_SPLIT_AT}": PAPER_SPLIT_AT}
+                    ),
+                ),
+                f"{name}: broken bonds and crack length against time, with the time the "
+                "paper reads for this outcome.",
             )
         )
         stable = name == "fig14-crack-stable"
@@ -344,6 +372,7 @@ def fig16_17(ctx: ReportContext) -> Section:
                 rec.broken_step,
                 title=f"fig16-notch, t = {rec.t}",
                 leaders=rec.positions.reshape(-1, 2)[_leader_ranks(scene)],
+                held=_held(scene),
             ),
             f"Fig 17: the notch (grey) and the {g.l} bonds broken by the load (red), drawn as "
             "crack faces on the deformed lattice at the end (leaders red).",

@@ -81,6 +81,8 @@ def test_full_plateau_study(tmp_path):
     out = tmp_path / "full"
     args = ["critical", "fig16-notch", "--stable", "1.18", "--splitting", "1.1761"]
     args += ["--steps", "3000"]
+    # from 1e-4 down: farther from s_c the body splits while the load still rises
+    args += ["--deltas", ",".join(f"1e-{k}" for k in range(4, 12))]
     assert main([*args, "--study", "--figures", "--quiet", "--out", str(out)]) == 0
     study = json.loads((out / "critical.json").read_text())["study"]
     fit = study["fit"]

@@ -16,10 +16,11 @@ def test_broken_ranks_and_stubs():
     assert ranks.tolist() == [[3, 6], [2, 4]]
     flat = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 0.4]])
     st = F._stubs(flat, np.array([[0, 1], [0, 2]]), length=0.6)
-    # two stubs per bond, each along the bond, 0.6 long or half the bond if shorter
+    # two stubs per bond, each along the bond, 0.6 long or a third of the bond if shorter
+    # (a gap stays between the two faces however short the bond)
     np.testing.assert_allclose(st[0], [[0, 0], [0.6, 0]])
     np.testing.assert_allclose(st[2], [[3, 0], [2.4, 0]])
-    np.testing.assert_allclose(st[1], [[0, 0], [0, 0.2]])
+    np.testing.assert_allclose(st[1], [[0, 0], [0, 0.4 * F.FACE_FRACTION]])
 
 
 def test_figures_draw_what_they_are_given():
