@@ -159,19 +159,23 @@ def fig13(ctx: ReportContext) -> Section:
         ),
         figures=[
             Figure(efig, "DEE history: loading ramp to the stop, relaxation to equilibrium."),
-            Figure(lat_fig, "Equilibrium configuration (leaders red)."),
+            Figure(
+                lat_fig,
+                "Equilibrium configuration: the pulled column (red dots) and the held frame "
+                "of the left side (open red circles).",
+            ),
         ],
         tables=[
             Table(
                 "Uniaxial equilibrium",
-                ["t (equilibrium)", "E^D", "A", "(sigma^D)^2", "paper", "ours / paper"],
+                ["t (equilibrium)", "E^D", "A", "(sigma^D)^2", "paper", "ratio to the paper"],
                 [[rec.t, e, area, s2, "12.5 / 382 = 0.0327", rule["ratio"]]],
                 note="A: shoelace area of the deformed boundary polygon (image of the "
                 "boundary-node loop).",
             ),
             Table(
                 "Stepped against direct equilibrium",
-                ["stop: move per step", "steps per decade", "bound", "max |x_step - x_direct|"],
+                ["stop move / a", "steps per decade", "bound / a", "max |x - x_direct| / a"],
                 [[move, per_decade, bound, gap]],
                 note="The stepping stops when no element moves more than the stop move. "
                 "Steps per decade: the run stopped at ten times that move ends that many "
@@ -309,7 +313,7 @@ def fig14_15(ctx: ReportContext) -> Section:
         summary={
             "fig14 last break": h14.growth_stopped(),
             "fig15 split step": h15.split_step,
-            "fig14 s_c": crit.threshold,
+            "fig14 s_c": f"{crit.threshold:.4f}",
         },
     )
 
@@ -375,7 +379,8 @@ def fig16_17(ctx: ReportContext) -> Section:
                 held=_held(scene),
             ),
             f"Fig 17: the notch (grey) and the {g.l} bonds broken by the load (red), drawn as "
-            "crack faces on the deformed lattice at the end (leaders red).",
+            "crack faces on the deformed lattice at the end (pulled column red dots, held "
+            "frame open red circles).",
         ),
         Figure(
             crack_energy_figure(rec.energy, rec.broken_step, markers={"stop": t_stop}),
@@ -581,7 +586,7 @@ def fig18(ctx: ReportContext) -> Section:
         ),
         parameters=ctx.parameters(scene),
         summary={
-            "s_c": fine.threshold,
+            "s_c": f"{fine.threshold:.11f}",
             "plateau": p.duration,
             "growth law": fit.best if fit else None,
         },

@@ -75,11 +75,11 @@ def test_fig13_section_puts_the_papers_stress_beside_ours(sections):
 def test_fig18_section_finds_the_logarithmic_law(sections):
     s = sections["Fig 18"]
     assert s.summary["growth law"] == "logarithmic"
-    assert s.summary["s_c"] == pytest.approx(1.17620893711, abs=1e-8)
+    assert float(s.summary["s_c"]) == pytest.approx(1.17620893711, abs=1e-8)
 
 
 def test_fig14_section_places_the_critical_threshold_between_the_papers(sections):
-    s_c = sections["Fig 14/15"].summary["fig14 s_c"]
+    s_c = float(sections["Fig 14/15"].summary["fig14 s_c"])
     assert 1.12 < s_c < 1.17
     assert s_c == pytest.approx(1.1594, abs=2e-4)
 
