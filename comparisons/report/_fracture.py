@@ -202,6 +202,22 @@ def fig13(ctx: ReportContext) -> Section:
 # --------------------------------------------------------------- Fig 14/15
 
 
+#: Breaks more than this many steps apart belong to different bursts.
+BURST_GAP = 50
+
+
+def break_bursts(broken_step: np.ndarray, gap: int = BURST_GAP) -> list[tuple[int, int]]:
+    """First and last step of each burst of breaks (defects, step 0, are no breaks)."""
+    s = np.sort(np.asarray(broken_step, dtype=np.int64).reshape(-1))
+    s = s[s > 0]
+    if not s.size:
+        return []
+    cut = np.flatnonzero(np.diff(s) > gap)
+    starts = np.concatenate([[0], cut + 1])
+    ends = np.concatenate([cut, [s.size - 1]])
+    return [(int(s[a]), int(s[b])) for a, b in zip(starts, ends, strict=True)]
+
+
 @register_section(140, "Fig 14/15: the crack stabilises (s_f = 1.17) or splits the body (1.12)")
 def fig14_15(ctx: ReportContext) -> Section:
     rows, figs = [], []
@@ -211,6 +227,8 @@ def fig14_15(ctx: ReportContext) -> Section:
         rec = ctx.run(scene, record=("energy", "broken", "trajectory"))
         h = _history(scene, rec)
         outcome[name] = h
+        if name == "fig14-crack-stable":
+            outcome["steps14"] = np.asarray(rec.broken_step)
         t_end = int(rec.t)
         times = [80, 160, h.split_step or 300, t_end]
         figs.append(
@@ -251,6 +269,7 @@ def fig14_15(ctx: ReportContext) -> Section:
     h14, h15 = outcome["fig14-crack-stable"], outcome["fig15-crack-split"]
     rule = crack_outcome_rule(h14.split_step, h15.split_step)
     timing = crack_timing_rule(h14.growth_stopped(), h15.split_step)
+    bursts = ", ".join(f"{a}-{b}" for a, b in break_bursts(outcome["steps14"]))
     from discrete.crack_study import critical_threshold
 
     ctx.status("fig14-crack-stable: critical threshold by bisection")
@@ -302,7 +321,8 @@ def fig14_15(ctx: ReportContext) -> Section:
             f"{fmt(h14.split_step, missing=NEVER)}, fig15 split step "
             f"{fmt(h15.split_step, missing=NEVER)} (outcomes "
             f"{'as the paper' if rule.holds else 'not as the paper'}); fig14's crack stops "
-            f"growing at step {fmt(h14.growth_stopped(), missing=NEVER)}, "
+            f"growing at step {fmt(h14.growth_stopped(), missing=NEVER)} (its breaks come in "
+            f"bursts, steps {bursts or '—'}), "
             f"{fmt(timing['stable_ratio'], 3)} x the paper's "
             f"({'within' if timing['stable_ok'] else 'outside'} the factor), fig15 splits at "
             f"{fmt(timing['split_ratio'], 3)} x the paper's "

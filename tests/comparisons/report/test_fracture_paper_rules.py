@@ -42,3 +42,11 @@ def test_crack_timing_rule_against_160_and_250() -> None:
     assert not v.holds and v["stable_ok"] and not v["split_ok"]
     v = R.crack_timing_rule(160, None)  # no split at all
     assert not v.holds and not v["split_ok"]
+
+
+def test_break_bursts_split_at_quiet_gaps() -> None:
+    from comparisons.report._fracture import break_bursts
+
+    assert break_bursts([0, 0, 5, 9, 119, 364, 372]) == [(5, 9), (119, 119), (364, 372)]
+    assert break_bursts([0, 0]) == [] and break_bursts([7]) == [(7, 7)]
+    assert break_bursts([5, 40, 80], gap=50) == [(5, 80)]
