@@ -388,6 +388,10 @@ def fig16_17(ctx: ReportContext) -> Section:
     last = h.growth_stopped()
     rule = notch_rule(h.split_step, last, rec.t, g.balance_notched, g.l)
     s_f = scene.model.fracture.threshold
+    # when the same run, stepped to equilibrium instead, stops (the fixed-length run
+    # only gives the "second half" of the rule its room)
+    settled = ctx.run(scene, until_equilibrium=True, tol=1e-10, max_steps=20_000)
+    t_eq = int(settled.t) if settled.equilibrium_reached else None
     figs = [
         Figure(
             broken_lattice_figure(
@@ -466,7 +470,8 @@ def fig16_17(ctx: ReportContext) -> Section:
             "stays whole and no bond breaks in the second half of the run (stable crack), "
             f"and |(E_b + E^D crack) / E^D notched - 1| < {BALANCE_TOL}. "
             f"Measured: {g.l} bonds broken by the load, the last at step "
-            f"{fmt(last, missing=NEVER)} of {rec.t}, split {fmt(h.split_step, missing=NEVER)}; "
+            f"{fmt(last, missing=NEVER)} of {rec.t}, split {fmt(h.split_step, missing=NEVER)}, "
+            f"equilibrium (moves below 1e-10 a) at step {fmt(t_eq, missing=NEVER)}; "
             f"balance {fmt(g.balance_notched, 4)} "
             f"({'within' if rule['balance_ok'] else 'outside'} the tolerance; against the "
             f"unnotched body {fmt(g.balance_paper, 4)} with the paper's E_b, the paper "

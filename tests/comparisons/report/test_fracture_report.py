@@ -49,6 +49,7 @@ def test_failing_verdicts_fail_for_the_stated_reason(sections):
     assert "outcomes as the paper" in t14 and "2.33 x the paper's (outside" in t14
     t16 = sections["Fig 16/17"].verdict_text
     assert "7 bonds broken by the load" in t16 and "outside the tolerance" in t16
+    assert "the last at step 527 of 2000" in t16 and "at step 944;" in t16
 
 
 def test_griffith_table_in_the_fig16_section(sections):
