@@ -102,3 +102,22 @@ def test_every_cracked_lattice_marks_its_leaders_and_legends_clear_the_labels(se
                 for leg in f.fig.legends:
                     assert not leg.get_window_extent().overlaps(label), name
     assert seen >= 10
+
+
+def test_no_legend_of_a_fracture_figure_sits_on_data_or_labels(sections):
+    seen = 0
+    for name, s in sections.items():
+        for f in s.figures:
+            f.fig.canvas.draw()
+            r = f.fig.canvas.get_renderer()
+            assert not any(ax.get_legend() for ax in f.fig.axes), name
+            for leg in f.fig.legends:
+                lb = leg.get_window_extent(r)
+                for ax in f.fig.axes:
+                    if not ax.get_visible():
+                        continue
+                    boxes = [ax.get_window_extent(r), ax.xaxis.label.get_window_extent(r)]
+                    boxes += [t.get_window_extent(r) for t in ax.get_xticklabels() if t.get_text()]
+                    assert not any(lb.overlaps(b) for b in boxes), (name, ax.get_title())
+                seen += 1
+    assert seen >= 11  # every figure of the four sections has its legend below
