@@ -31,6 +31,7 @@ from ._context import (
     Section,
     registered_sections,
 )
+from ._figcache import render_svgs
 from ._typst import FigureFile, document
 
 __all__ = ["ReportBuild", "build_report", "METRICS_CSV"]
@@ -117,16 +118,31 @@ def _build_sections(ctx: ReportContext) -> list[Section]:
     return sections
 
 
-def _write_figures(sections: Sequence[Section], folder: Path) -> list[list[FigureFile]]:
-    """Every section's figures as SVG files in ``folder``, numbered in document order."""
+def _write_figures(
+    sections: Sequence[Section], folder: Path, config: ReportConfig, timings: dict[str, float]
+) -> list[list[FigureFile]]:
+    """Every section's figures as SVG files in ``folder``, numbered in document order.
+
+    An unchanged figure's SVG comes from the cache; the others are rendered, in
+    parallel when there are several (:mod:`comparisons.report._figcache`).
+    """
+    t0 = time.perf_counter()
+    figs = [f for s in sections for f in s.figures]
+    svgs, stats = render_svgs(
+        [f.fig for f in figs], root=config.cache_dir, use_cache=config.use_cache
+    )
+    timings["figures"] = time.perf_counter() - t0
+    timings["figures rendered"] = float(stats.rendered)
+    timings["figures cached"] = float(stats.hits)
+    timings["figure workers"] = float(stats.workers)
     out: list[list[FigureFile]] = []
     n = 0
     for s in sections:
         files = []
         for f in s.figures:
+            name = f"figure-{n + 1}.svg"
+            (folder / name).write_bytes(svgs[n])
             n += 1
-            name = f"figure-{n}.svg"
-            f.fig.savefig(folder / name, format="svg")
             w, h = (float(v) for v in f.fig.get_size_inches())
             files.append(FigureFile(name, f.caption, w, h, f"fig-{n}"))
         out.append(files)
@@ -153,12 +169,14 @@ def _configuration(config: ReportConfig) -> str:
     )
 
 
-def _typeset(sections: list[Section], config: ReportConfig) -> tuple[bytes, str, bytes]:
+def _typeset(
+    sections: list[Section], config: ReportConfig, timings: dict[str, float]
+) -> tuple[bytes, str, bytes]:
     """PDF bytes, Typst source and metrics CSV of the built sections."""
     metrics = metrics_table(sections)
     with tempfile.TemporaryDirectory(prefix="centroid-fe-report-") as tmp:
         folder = Path(tmp)
-        figures = _write_figures(sections, folder)
+        figures = _write_figures(sections, folder, config, timings)
         source = document(
             sections,
             figures,
@@ -167,7 +185,9 @@ def _typeset(sections: list[Section], config: ReportConfig) -> tuple[bytes, str,
             date=_dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M:%S %Z"),
             configuration=_configuration(config),
         )
+        t0 = time.perf_counter()
         pdf = _compile(source, folder)
+        timings["typst"] = time.perf_counter() - t0
     return pdf, source, metrics_csv(metrics)
 
 
@@ -211,7 +231,7 @@ def build_report(
 
             write_gallery(sections, gallery)
         t1 = time.perf_counter()
-        pdf, source, csv = _typeset(sections, config)
+        pdf, source, csv = _typeset(sections, config, ctx.timings)
         ctx.timings["typeset"] = time.perf_counter() - t1
     write_outputs(out.parent, {out.name: bytes_writer(pdf), METRICS_CSV: bytes_writer(csv)})
     build = ReportBuild(

@@ -1,0 +1,121 @@
+"""The report's figure cache: deterministic keys, hits, misses, damaged entries, workers."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from comparisons import figures as P
+from comparisons.report import _figcache as FC
+
+
+def _decay(rate: float = 0.1):
+    t = np.arange(50, dtype=float)
+    return P.energy_figure([P.Series("decay", t, np.exp(-rate * t))])
+
+
+def _mesh_figure():
+    """A figure holding a triangulation that has been searched (its compiled helper made)."""
+    from matplotlib.figure import Figure
+    from matplotlib.tri import Triangulation
+
+    x, y = np.meshgrid(np.linspace(0, 1, 5), np.linspace(0, 1, 5))
+    tri = Triangulation(x.ravel(), y.ravel())
+    tri.get_cpp_triangulation()
+    fig = Figure(figsize=(3, 3))
+    fig.add_subplot().tripcolor(tri, x.ravel())
+    return fig
+
+
+def test_the_same_figure_built_twice_has_one_key_a_changed_one_another() -> None:
+    with P.figure_style():
+        a, b, c = _decay(), _decay(), _decay(0.2)
+        assert FC.figure_key(a) == FC.figure_key(b) == FC.figure_key(a)  # pickling leaves no trace
+        assert FC.figure_key(c) != FC.figure_key(a)
+        key = FC.figure_key(a)
+    assert FC.figure_key(a) != key  # other rc parameters in force: another SVG
+
+
+def test_keys_agree_between_processes_with_other_hash_seeds(tmp_path) -> None:
+    script = textwrap.dedent(
+        """
+        import numpy as np
+        from comparisons import figures as P
+        from comparisons.report._figcache import figure_key
+        with P.figure_style():
+            t = np.arange(50, dtype=float)
+            fig = P.energy_figure([P.Series("decay", t, np.exp(-0.1 * t))])
+            print(figure_key(fig))
+        """
+    )
+    keys = set()
+    for seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": os.getcwd()}
+        out = subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+        )
+        keys.add(out.stdout.strip())
+    with P.figure_style():
+        keys.add(FC.figure_key(_decay()))
+    assert len(keys) == 1
+
+
+def test_a_stored_figure_is_not_rendered_again_and_a_changed_one_is(tmp_path, monkeypatch) -> None:
+    calls = []
+    real = FC.svg_bytes
+    monkeypatch.setattr(FC, "svg_bytes", lambda fig: calls.append(fig) or real(fig))
+    with P.figure_style():
+        svgs, stats = FC.render_svgs([_decay(), _decay()], root=tmp_path, workers=1)
+        assert (stats.hits, stats.rendered) == (0, 2) and len(calls) == 1  # same content once
+        assert svgs[0] == svgs[1] and svgs[0].lstrip().startswith(b"<?xml")
+        again, stats = FC.render_svgs([_decay(), _decay(0.3)], root=tmp_path, workers=1)
+    assert (stats.hits, stats.rendered) == (1, 1) and len(calls) == 2
+    assert again[0] == svgs[0] and again[1] != svgs[0]
+
+
+def test_a_damaged_entry_is_rendered_again(tmp_path) -> None:
+    with P.figure_style():
+        fig = _decay()
+        first, _ = FC.render_svgs([fig], root=tmp_path, workers=1)
+        (entry,) = (tmp_path / FC.FIGURE_NAMESPACE).iterdir()
+        data = bytearray(entry.read_bytes())
+        data[len(data) // 2] ^= 0xFF
+        entry.write_bytes(bytes(data))
+        again, stats = FC.render_svgs([fig], root=tmp_path, workers=1)
+        assert stats.rendered == 1 and stats.hits == 0
+        assert b"<svg" in again[0]
+        _, stats = FC.render_svgs([fig], root=tmp_path, workers=1)  # the entry was replaced
+    assert stats.hits == 1
+
+
+def test_caches_off_renders_everything_and_stores_nothing(tmp_path) -> None:
+    with P.figure_style():
+        FC.render_svgs([_decay()], root=tmp_path, use_cache=False, workers=1)
+        _, stats = FC.render_svgs([_decay()], root=tmp_path, use_cache=False, workers=1)
+    assert stats.rendered == 1 and not (tmp_path / FC.FIGURE_NAMESPACE).exists()
+
+
+def test_a_searched_triangulation_is_keyed_and_travels_to_a_worker() -> None:
+    import pickle
+
+    fig = _mesh_figure()
+    assert FC.figure_key(fig) == FC.figure_key(_mesh_figure())
+    back = pickle.loads(FC.figure_bytes(fig))
+    assert b"<svg" in FC.svg_bytes(back)
+
+
+@pytest.mark.slow
+def test_misses_render_in_worker_processes_like_here(tmp_path) -> None:
+    with P.figure_style():
+        figs = [_decay(0.1), _decay(0.2), _mesh_figure()]
+        pooled, stats = FC.render_svgs(figs, root=tmp_path / "a", workers=2)
+        assert stats.workers == 2 and stats.rendered == 3
+        here, _ = FC.render_svgs(figs, root=tmp_path / "b", workers=1)
+    for a, b in zip(pooled, here, strict=True):
+        # the same drawing: the same number of paths and glyph uses (ids and dates differ)
+        assert a.count(b"<path") == b.count(b"<path") and a.count(b"<use") == b.count(b"<use")
