@@ -66,7 +66,12 @@ class FigureFile:
 
 #: Text block of A4 with 2 cm margins, in inches; figures are scaled into it.
 _TEXT_WIDTH_IN = (210 - 40) / 25.4
-_MAX_FIG_HEIGHT_IN = 0.42 * (297 - 40) / 25.4
+#: Figures are placed where they are written (no floats), so a figure that does not
+#: fit below the text moves to the next page and leaves the rest of this one blank.
+#: A figure with its caption takes at most 45 % of the text block: a page is left
+#: only when less than that is free, so every page but a section's last is filled
+#: below its middle.
+_MAX_FIG_HEIGHT_IN = 0.38 * (297 - 40) / 25.4
 
 _PREAMBLE = r"""#set document(title: "centroid-fe report", author: "centroid-fe",
   keywords: (KEYWORDS))
@@ -75,7 +80,9 @@ _PREAMBLE = r"""#set document(title: "centroid-fe report", author: "centroid-fe"
 #set par(justify: true)
 #set heading(numbering: "1.")
 #show heading.where(level: 1): set text(size: 13pt)
+#show heading.where(level: 1): it => { pagebreak(weak: true); it }
 #show figure.where(kind: table): set figure.caption(position: top)
+#show figure.where(kind: table): set block(breakable: true)
 #set figure(gap: 0.6em)
 #show figure.caption: set text(size: 9pt)
 #set table(inset: (x: 4pt, y: 2.5pt), stroke: 0.4pt + luma(160))
@@ -174,10 +181,31 @@ def parameter_rows(parameters: str) -> tuple[list[list[str]], list[str]]:
     return rows, other
 
 
+#: Characters (7 pt) that fit in half the text width: a parameter table this narrow
+#: is printed as two tables side by side, half the rows each.
+_HALF_WIDTH_CHARS = 62
+
+
+def _parameter_table(scenes: Sequence[str], rows: Sequence[tuple[str, list[str | None]]]) -> str:
+    cells = ["[]", *(f"[*{escape(s)}*]" for s in scenes)]
+    for key, got in rows:
+        cells.append(_cell(key))
+        if len(scenes) > 1 and len(set(got)) == 1:
+            cells.append(f"table.cell(colspan: {len(scenes)})[#raw({_typst_string(got[0])})]")
+        else:
+            cells += [f"[#raw({_typst_string(v)})]" if v is not None else "[]" for v in got]
+    return (
+        f"table(columns: {len(scenes) + 1}, stroke: none, inset: (x: 3pt, y: 1.5pt),\n  "
+        + ", ".join(cells)
+        + "\n)"
+    )
+
+
 def _parameters_markup(parameters: str) -> str:
     """The scene parameters as one table: a row per parameter, a column per scene.
 
-    A value shared by every scene is printed once across the scene columns.
+    A value shared by every scene is printed once across the scene columns; a
+    narrow table of many rows is split into two halves side by side.
     """
     rows, other = parameter_rows(parameters)
     out = ["*Scene parameters.* "]
@@ -189,18 +217,19 @@ def _parameters_markup(parameters: str) -> str:
     values: dict[str, dict[str, str]] = {}
     for s, k, v in rows:
         values.setdefault(k, {})[s] = v
-    cells = ["[]", *(f"[*{escape(s)}*]" for s in scenes)]
-    for key, by_scene in values.items():
-        cells.append(_cell(key))
-        got = [by_scene.get(s) for s in scenes]
-        if len(scenes) > 1 and len(set(got)) == 1:
-            cells.append(f"table.cell(colspan: {len(scenes)})[#raw({_typst_string(got[0])})]")
-        else:
-            cells += [f"[#raw({_typst_string(v)})]" if v is not None else "[]" for v in got]
-    return "".join(out) + (
-        f"\n#text(size: 7pt, table(columns: {len(scenes) + 1}, stroke: none, "
-        "inset: (x: 3pt, y: 1.5pt),\n  " + ", ".join(cells) + "\n))\n"
+    table = [(key, [by_scene.get(s) for s in scenes]) for key, by_scene in values.items()]
+    width = max(len(k) for k in values) + sum(
+        max([len(s), *(len(got[n] or "") for _, got in table)]) + 2 for n, s in enumerate(scenes)
     )
+    if len(table) >= 8 and width <= _HALF_WIDTH_CHARS:
+        half = (len(table) + 1) // 2
+        body = (
+            "grid(columns: (1fr, 1fr), column-gutter: 12pt, "
+            f"{_parameter_table(scenes, table[:half])}, {_parameter_table(scenes, table[half:])})"
+        )
+    else:
+        body = _parameter_table(scenes, table)
+    return "".join(out) + f"\n#text(size: 7pt, {body})\n"
 
 
 def _typst_string(text: str) -> str:
@@ -213,7 +242,7 @@ def _figure_markup(f: FigureFile) -> str:
     scale = min(1.0, _TEXT_WIDTH_IN / f.width_in, _MAX_FIG_HEIGHT_IN / f.height_in)
     return (
         f'#figure(image("{f.name}", width: {f.width_in * scale:.3f}in), '
-        f"placement: auto, caption: [{escape(f.caption)}]) <{f.label}>\n"
+        f"caption: [{escape(f.caption)}]) <{f.label}>\n"
     )
 
 
@@ -235,11 +264,14 @@ def _section_markup(
     )
     for t, lab in zip(s.tables, table_labels, strict=True):
         out.append(table_markup(t, lab))
-    for f in figures:
-        out.append(_figure_markup(f))
+    # text before figures: a figure that does not fit moves to the next page whole and
+    # leaves less than half a page blank, where a few lines of text would spill onto
+    # a page of their own
     if s.parameters:
         out.append(_parameters_markup(s.parameters))
     out.append(f"\n#text(size: 7pt, fill: luma(100))[Section built in {s.seconds:.1f} s.]\n")
+    for f in figures:
+        out.append(_figure_markup(f))
     return "".join(out)
 
 
