@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ..io import bytes_writer, write_outputs
 from ..provenance import provenance
-from ._allmetrics import metrics_csv, metrics_table
+from ._allmetrics import metrics, metrics_csv, metrics_table
 from ._context import (
     ReportConfig,
     ReportContext,
@@ -173,14 +173,14 @@ def _typeset(
     sections: list[Section], config: ReportConfig, timings: dict[str, float]
 ) -> tuple[bytes, str, bytes]:
     """PDF bytes, Typst source and metrics CSV of the built sections."""
-    metrics = metrics_table(sections)
+    every = metrics(sections)
     with tempfile.TemporaryDirectory(prefix="centroid-fe-report-") as tmp:
         folder = Path(tmp)
         figures = _write_figures(sections, folder, config, timings)
         source = document(
             sections,
             figures,
-            metrics,
+            every,
             prov=provenance(),
             date=_dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M:%S %Z"),
             configuration=_configuration(config),
@@ -188,7 +188,7 @@ def _typeset(
         t0 = time.perf_counter()
         pdf = _compile(source, folder)
         timings["typst"] = time.perf_counter() - t0
-    return pdf, source, metrics_csv(metrics)
+    return pdf, source, metrics_csv(metrics_table(sections))
 
 
 def build_report(

@@ -74,12 +74,20 @@ class Figure:
 
 @dataclass
 class Table:
-    """A small table drawn in monospace: ``rows`` of cells (numbers are formatted)."""
+    """A small table: ``rows`` of cells (numbers are formatted).
+
+    ``units``, optional, gives the unit of each column for the appendix of every
+    metric and ``report-metrics.csv``: ``"a"`` (the lattice step), ``"U"`` (the
+    largest prescribed displacement), ``"steps"``, ``"E(0)"``, ... and ``""`` for
+    a dimensionless number or a count; a column without an entry (or ``None``)
+    has no stated unit and the appendix prints a dash rather than guess.
+    """
 
     title: str
     columns: list[str]
     rows: list[list[Any]]
     note: str = ""
+    units: list[str | None] | None = None
 
 
 @dataclass

@@ -18,9 +18,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ._allmetrics import UNITS_NOTE, Metric
 from ._context import Section, Table, fmt, holds
 
-__all__ = ["escape", "FigureFile", "document", "parameter_rows"]
+__all__ = ["escape", "FigureFile", "document", "metrics_markup", "parameter_rows"]
 
 #: Every ASCII punctuation character is escaped: each one means something somewhere in
 #: Typst markup (``#`` code, ``$`` math, ``*``/``_`` emphasis, ``@`` references, ``<``/``>``
@@ -275,6 +276,37 @@ def _section_markup(
     return "".join(out)
 
 
+def metrics_markup(metrics: Sequence[Metric]) -> str:
+    """The appendix of every metric: one row per metric, grouped under its section and table.
+
+    A group starts with a row naming the section and the table (with a reference
+    to it); its metrics follow with their row label, quantity, value and unit.
+    """
+    out = [
+        "\n#heading(numbering: none)[Appendix: every metric] <appendix-metrics>\n",
+        "Every number of every section's tables, one row per metric, under the section and "
+        "the table it comes from. The same rows, with the section and the table on each "
+        "line, are written as `report-metrics.csv` beside this PDF. " + escape(UNITS_NOTE) + "\n\n",
+    ]
+    cells = []
+    group = None
+    for m in metrics:
+        if (m.section, m.table_index) != group:
+            group = (m.section, m.table_index)
+            cells.append(
+                f"table.cell(colspan: 4, fill: luma(235))[*{escape(m.section)}* "
+                f"(@tab-{m.table_index + 1}) {escape(m.table)}]"
+            )
+        cells.append(", ".join(_cell(c) for c in (m.row, m.quantity, m.value, m.unit)))
+    header = "table.header([*row*], [*quantity*], [*value*], [*unit*])"
+    body = ",\n    ".join(cells)
+    out.append(
+        "#text(size: 7.5pt, table(\n    columns: (1.4fr, 1.6fr, auto, auto), align: left,\n"
+        f"    {header},\n    {body}\n))\n"
+    )
+    return "".join(out)
+
+
 def _title_block(prov: dict, date: str, configuration: str) -> str:
     packages = ", ".join(f"{k} {fmt(v)}" for k, v in prov["packages"].items())
     rows = [
@@ -303,7 +335,7 @@ def _title_block(prov: dict, date: str, configuration: str) -> str:
 def document(
     sections: Sequence[Section],
     figures: Sequence[Sequence[FigureFile]],
-    metrics: Table,
+    metrics: Sequence[Metric],
     *,
     prov: dict,
     date: str,
@@ -315,7 +347,7 @@ def document(
     ----------
     sections : the built sections, in order
     figures : the written figure files of each section (same order)
-    metrics : the appendix table of every metric
+    metrics : every metric (:func:`~comparisons.report._allmetrics.metrics`), the appendix
     prov : the :func:`~comparisons.provenance.provenance` block
     date, configuration : printed in the title block
     """
@@ -345,18 +377,5 @@ def document(
         labels = [f"tab-{tab + k + 1}" for k in range(len(s.tables))]
         tab += len(s.tables)
         out.append(_section_markup(n, s, figs, labels))
-    out.append(
-        "\n#pagebreak(weak: true)\n"
-        "#heading(numbering: none)[Appendix: every metric] <appendix-metrics>\n"
-    )
-    out.append(
-        "Every number of every section's tables, with the section, the table, the row and "
-        "the column it comes from. The same rows are written as `report-metrics.csv` "
-        "beside this PDF.\n\n"
-    )
-    widths = "(auto, 1fr, 1.6fr, auto, auto)" if len(metrics.columns) == 5 else None
-    # the only table long enough to run over pages
-    out.append("#[\n#show figure: set block(breakable: true)\n")
-    out.append(table_markup(metrics, "tab-metrics", size="7.5pt", columns=widths))
-    out.append("]\n")
+    out.append(metrics_markup(metrics))
     return "".join(out)

@@ -13,8 +13,16 @@ import pytest
 
 import comparisons.report as R
 from comparisons.cli import main
-from comparisons.report._allmetrics import METRIC_COLUMNS, metric_rows, unit_of
-from comparisons.report._typst import escape, parameter_rows
+from comparisons.report._allmetrics import (
+    DIMENSIONLESS,
+    KNOWN_UNITS,
+    METRIC_COLUMNS,
+    UNKNOWN_UNIT,
+    metric_rows,
+    metrics,
+    unit_of,
+)
+from comparisons.report._typst import escape, metrics_markup, parameter_rows
 
 HOSTILE = [
     "#set page(width: 1cm)",
@@ -81,19 +89,44 @@ def test_parameters_become_rows() -> None:
     assert other == ["tiny report: FE on the fixed refinement level 0"]
 
 
-def test_metric_units_and_labels() -> None:
+def test_metric_units_come_from_what_the_table_says() -> None:
     assert unit_of("Shape errors relative to U = 0.5 a", "rms / U", "FNI vs cauchy") == ("rms", "U")
+    assert unit_of("Shape errors relative to U = 0.5 a", "max", "FNI") == ("max", "U")
     assert unit_of("Convexity defect (units of a)", "defect global", "FNI") == (
         "defect global",
         "a",
     )
     assert unit_of("Outcomes", "split step", "fig15") == ("split step", "steps")
+    # what the old guesses got wrong: a step count, an energy and a ratio in a table "of a"
+    for title, col, row in [
+        ("Convexity defect of the boundary (units of a)", "t", "FNI pull"),  # steps
+        ("Convexity defect of the boundary (units of a)", "DEE", "FNI pull"),
+        ("Pulled vertex: defect over the pull (units of a)", "FNI", "FNI/SNI ratio"),
+        ("Uniaxial equilibrium", "|x_step - x_direct| max", "FNI"),
+        ("Release", "E(end)/E(release)", "FNI"),
+    ]:
+        unit = unit_of(title, col, row)[1]
+        assert unit in ("steps", UNKNOWN_UNIT) and (unit == "steps") == (col == "t"), (col, unit)
+
+
+def test_stated_units_win_and_rows_carry_their_labels() -> None:
     sec = R.Section(
         title="Fig 8: corners",
-        tables=[R.Table("t", ["pair", "rms / U", "ok"], [["FNI", 0.25, True], ["SNI", None, 1]])],
+        tables=[
+            R.Table("t", ["pair", "rms / U", "ok"], [["FNI", 0.25, True], ["SNI", None, 1]]),
+            R.Table("u", ["name", "E", "n", "x"], [["x", 2.0, 3, 1.5]], units=["", "E(0)", ""]),
+        ],
     )
-    assert list(metric_rows([sec])) == [["1. Fig 8", "t", "FNI: rms", "0.25", "U"],
-                                        ["1. Fig 8", "t", "SNI: ok", "1", ""]]  # fmt: skip
+    assert list(metric_rows([sec])) == [
+        ["1. Fig 8", "t", "FNI", "rms", "0.25", "U"],
+        ["1. Fig 8", "t", "SNI", "ok", "1", UNKNOWN_UNIT],
+        ["1. Fig 8", "u", "x", "E", "2", "E(0)"],
+        ["1. Fig 8", "u", "x", "n", "3", DIMENSIONLESS],
+        ["1. Fig 8", "u", "x", "x", "1.5", UNKNOWN_UNIT],  # no entry: not stated
+    ]
+    markup = metrics_markup(metrics([sec]))
+    assert markup.count("table.cell(colspan: 4") == 2  # one group row per table
+    assert markup.count("@tab-1") == 1 and markup.count("@tab-2") == 1
 
 
 # ------------------------------------------------------------ the tiny report
@@ -164,9 +197,11 @@ def test_tiny_report_metrics_csv_is_the_appendix(tiny) -> None:
     assert rows[0] == METRIC_COLUMNS and len(rows) > 50
     start = next(n for n, p in enumerate(pages) if p.lstrip().startswith("Appendix: every metric"))
     appendix = "\n".join(pages[start:])
-    # one appendix line per CSV row: count each section's rows in both
+    # each table's title once, on the row that opens its group (the CSV repeats it per line)
     for short in sorted({r[0] for r in rows[1:]}):
-        in_csv = sum(r[0] == short for r in rows[1:])
-        assert len(re.findall(rf"(^|\n){re.escape(short)} ", appendix)) == in_csv, short
+        tables = {r[1] for r in rows[1:] if r[0] == short}
+        opened = re.findall(rf"(^|\n){re.escape(short)} \(Table \d+\)", appendix)
+        assert len(opened) == len(tables), short
     for row in rows[1:]:
-        assert row[3] in appendix and row[3] not in ("", "None", "nan")
+        assert row[4] in appendix and row[4] not in ("", "None", "nan")
+        assert row[5] in (*KNOWN_UNITS, DIMENSIONLESS, UNKNOWN_UNIT), row
