@@ -17,9 +17,10 @@ import os
 import re
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..io import bytes_writer, write_outputs
 from ..provenance import provenance
@@ -31,7 +32,7 @@ from ._context import (
     Section,
     registered_sections,
 )
-from ._figcache import render_svgs
+from ._figcache import FigureRenderer
 from ._typst import FigureFile, document
 
 __all__ = ["ReportBuild", "build_report", "METRICS_CSV"]
@@ -91,7 +92,10 @@ def _progress(total: int, enabled: bool | None):
     return tqdm(total=total, desc="report", unit="section", file=sys.stderr, leave=False)
 
 
-def _build_sections(ctx: ReportContext) -> list[Section]:
+def _build_sections(
+    ctx: ReportContext, on_figures: Callable[[list[Any]], None] | None = None
+) -> list[Section]:
+    """Every selected section, built in order; ``on_figures`` gets each one's figures."""
     todo = registered_sections()
     if ctx.config.only:
         todo = [r for r in todo if any(s.lower() in r[1].lower() for s in ctx.config.only)]
@@ -110,6 +114,8 @@ def _build_sections(ctx: ReportContext) -> list[Section]:
                 sec = Section(title=title, error=f"{type(e).__name__}: {e}")
             sec.seconds = time.perf_counter() - t0
             sections.append(sec)
+            if on_figures is not None and sec.figures:
+                on_figures([f.fig for f in sec.figures])
             if bar is not None:
                 bar.update(1)
     finally:
@@ -119,19 +125,19 @@ def _build_sections(ctx: ReportContext) -> list[Section]:
 
 
 def _write_figures(
-    sections: Sequence[Section], folder: Path, config: ReportConfig, timings: dict[str, float]
+    sections: Sequence[Section], folder: Path, renderer: FigureRenderer, timings: dict[str, float]
 ) -> list[list[FigureFile]]:
     """Every section's figures as SVG files in ``folder``, numbered in document order.
 
-    An unchanged figure's SVG comes from the cache; the others are rendered, in
-    parallel when there are several (:mod:`comparisons.report._figcache`).
+    ``renderer`` got the figures while the sections were built: an unchanged
+    figure's SVG comes from the cache, the others were rendered meanwhile by
+    worker processes when there are several (:mod:`comparisons.report._figcache`).
     """
     t0 = time.perf_counter()
-    figs = [f for s in sections for f in s.figures]
-    svgs, stats = render_svgs(
-        [f.fig for f in figs], root=config.cache_dir, use_cache=config.use_cache
-    )
-    timings["figures"] = time.perf_counter() - t0
+    svgs, stats = renderer.finish()
+    if len(svgs) != sum(len(s.figures) for s in sections):
+        raise RuntimeError("the figures rendered are not the sections' figures")
+    timings["figures (waiting for the renderer)"] = time.perf_counter() - t0
     timings["figures rendered"] = float(stats.rendered)
     timings["figures cached"] = float(stats.hits)
     timings["figure workers"] = float(stats.workers)
@@ -170,13 +176,16 @@ def _configuration(config: ReportConfig) -> str:
 
 
 def _typeset(
-    sections: list[Section], config: ReportConfig, timings: dict[str, float]
+    sections: list[Section],
+    config: ReportConfig,
+    timings: dict[str, float],
+    renderer: FigureRenderer,
 ) -> tuple[bytes, str, bytes]:
     """PDF bytes, Typst source and metrics CSV of the built sections."""
     every = metrics(sections)
     with tempfile.TemporaryDirectory(prefix="centroid-fe-report-") as tmp:
         folder = Path(tmp)
-        figures = _write_figures(sections, folder, config, timings)
+        figures = _write_figures(sections, folder, renderer, timings)
         source = document(
             sections,
             figures,
@@ -222,17 +231,21 @@ def build_report(
     if out.name == METRICS_CSV:
         raise ReportError(f"{out}: this name is taken by the metrics table; name the PDF otherwise")
     ctx = ReportContext(config)
-    with figure_style():
-        sections = _build_sections(ctx)
-        if not sections:
-            raise ReportError("no section matches; nothing to report")
-        if gallery is not None:
-            from ..figures import write_gallery
+    renderer = FigureRenderer(root=config.cache_dir, use_cache=config.use_cache)
+    try:
+        with figure_style():
+            sections = _build_sections(ctx, renderer.add)
+            if not sections:
+                raise ReportError("no section matches; nothing to report")
+            if gallery is not None:
+                from ..figures import write_gallery
 
-            write_gallery(sections, gallery)
-        t1 = time.perf_counter()
-        pdf, source, csv = _typeset(sections, config, ctx.timings)
-        ctx.timings["typeset"] = time.perf_counter() - t1
+                write_gallery(sections, gallery)
+            t1 = time.perf_counter()
+            pdf, source, csv = _typeset(sections, config, ctx.timings, renderer)
+            ctx.timings["typeset"] = time.perf_counter() - t1
+    finally:
+        renderer.close()
     write_outputs(out.parent, {out.name: bytes_writer(pdf), METRICS_CSV: bytes_writer(csv)})
     build = ReportBuild(
         path=out,

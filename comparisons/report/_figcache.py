@@ -14,12 +14,13 @@ process or in two) gives the same bytes: matplotlib's callback registries
 transform nodes (keyed by object ids) are dropped, and sets are written
 sorted. Pickling does no text layout, so it costs milliseconds per figure.
 
-**Rendering** (:func:`render_svgs`) looks every figure up, and renders the misses
-in a process pool (one worker per core, at most one per miss) when there are
-at least two misses and more than one core; each worker gets the pickled
-figure and the rc parameters. A single miss, a single core or a pool that
-cannot start renders in this process. A damaged entry is a miss (the store
-verifies a checksum), never an error.
+**Rendering** (:class:`FigureRenderer`) keys and looks up each figure as soon
+as it is added (the report adds a section's figures when the section is built)
+and sends the misses to a process pool (one worker per core) right away, so
+that rendering overlaps the sections still to build; each worker gets the
+pickled figure and the rc parameters. A single miss, a single core, a figure
+that cannot be pickled or a pool that cannot start renders in this process. A
+damaged entry is a miss (the store verifies a checksum), never an error.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import logging
 import os
 import pickle
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,7 @@ from ..engine._store import DamagedEntry, Store
 
 __all__ = [
     "FIGURE_NAMESPACE",
+    "FigureRenderer",
     "RenderStats",
     "figure_bytes",
     "figure_key",
@@ -195,10 +197,118 @@ def _check_svg(arrays: dict[str, np.ndarray], meta: dict) -> None:
 
 
 def _workers(misses: int, workers: int | None) -> int:
+    """Processes for ``misses`` figures: ``workers``, else the environment, else the cores."""
     if workers is None:
         env = os.environ.get("CENTROID_FE_REPORT_WORKERS")
         workers = int(env) if env else (os.cpu_count() or 1)
     return max(1, min(int(workers), misses))
+
+
+class FigureRenderer:
+    """Figures added as they are built, rendered while the next ones are built.
+
+    :meth:`add` keys each figure and looks it up; a miss goes to the process pool
+    at once (when there is more than one worker), so that rendering overlaps
+    whatever the caller computes next. :meth:`finish` waits for the pool, renders
+    here what could not go to a worker, stores the new SVGs and returns them all
+    in the order added.
+
+    Parameters
+    ----------
+    root : the cache root (default: the toolkit's cache root)
+    use_cache : False renders every figure and stores nothing
+    workers : worker processes (default: the cores, or ``$CENTROID_FE_REPORT_WORKERS``);
+        1 renders every miss in this process, in :meth:`finish`
+    """
+
+    def __init__(
+        self, *, root: str | Path | None = None, use_cache: bool = True, workers: int | None = None
+    ) -> None:
+        self.store = Store(FIGURE_NAMESPACE, root, enabled=use_cache, compressed=True)
+        self.workers = _workers(1 << 30, workers)
+        self.stats = RenderStats()
+        self._figs: list[Any] = []
+        self._keys: list[str | None] = []
+        self._first: dict[str | int, int] = {}  # content -> first figure with it
+        self._svg: dict[int, bytes] = {}
+        self._futures: dict[int, Future] = {}
+        self._pool: ProcessPoolExecutor | None = None
+        self._held: int | None = None
+
+    def add(self, figs: Sequence[Any]) -> None:
+        """Key, look up and (on a miss) send figures to the pool, with the rc in force now."""
+        rc = rc_in_force()
+        for fig in figs:
+            n = len(self._figs)
+            key = _key_or_none(fig, rc)
+            self._figs.append(fig)
+            self._keys.append(key)
+            first = self._first.setdefault(n if key is None else key, n)
+            if first != n:  # the same content again: whatever the first one gets
+                if first in self._svg:
+                    self.stats.hits += 1
+                else:
+                    self.stats.rendered += 1
+                continue
+            got = None if key is None else self.store.get(key, check=_check_svg)
+            if got is not None:
+                self._svg[n] = got[0]["svg"].tobytes()
+                self.stats.hits += 1
+                continue
+            self.stats.rendered += 1
+            if key is None or self.workers < 2:  # a figure that cannot be pickled stays here
+                continue
+            if self._pool is None and self._held is None:
+                self._held = n  # one miss alone is rendered here: a pool would cost more
+                continue
+            for m in ([self._held] if self._held is not None else []) + [n]:
+                fut = self._submit(self._figs[m], rc)
+                if fut is not None:
+                    self._futures[m] = fut
+            self._held = None
+
+    def _submit(self, fig: Any, rc: dict[str, Any]) -> Future | None:
+        try:
+            if self._pool is None:
+                self._pool = _pool(self.workers)
+            return self._pool.submit(_render_pickled, figure_bytes(fig), rc)
+        except Exception as e:  # noqa: BLE001 - a pool that cannot run: render here
+            log.info("figure pool unavailable (%s: %s); rendering here", type(e).__name__, e)
+            self.workers = 1
+            return None
+
+    def close(self) -> None:
+        """Stop the pool (pending figures are dropped); :meth:`finish` does it too."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def finish(self) -> tuple[list[bytes], RenderStats]:
+        """The SVG of every figure added, in order, and what it took."""
+        self.stats.damaged = self.store.damaged
+        self.stats.workers = min(self.workers, len(self._futures)) if self._futures else 1
+        try:
+            for n, fut in self._futures.items():
+                try:
+                    self._svg[n] = fut.result()
+                except Exception as e:  # noqa: BLE001 - a worker lost: render it here
+                    log.info("figure worker failed (%s: %s); rendering here", type(e).__name__, e)
+        finally:
+            self.close()
+        new = [n for n in self._first.values() if n not in self._svg or n in self._futures]
+        for n in new:
+            if n not in self._svg:
+                self._svg[n] = svg_bytes(self._figs[n])
+            key = self._keys[n]
+            if key is not None:
+                svg = self._svg[n]
+                self.store.put(
+                    key, {"svg": np.frombuffer(svg, dtype=np.uint8)}, {"bytes": len(svg)}
+                )
+        out = []
+        for n, key in enumerate(self._keys):
+            out.append(self._svg[self._first[n if key is None else key]])
+        return out, self.stats
 
 
 def render_svgs(
@@ -210,66 +320,22 @@ def render_svgs(
 ) -> tuple[list[bytes], RenderStats]:
     """The SVG of every figure, from the cache or rendered (in parallel when it pays).
 
-    Parameters
-    ----------
-    figs : matplotlib figures
-    root : the cache root (default: the toolkit's cache root)
-    use_cache : False renders every figure and stores nothing
-    workers : processes for the misses (default: the cores, or
-        ``$CENTROID_FE_REPORT_WORKERS``); 1 renders in this process
+    The one-call form of :class:`FigureRenderer`.
 
     Returns
     -------
     (svgs, stats) : the SVG bytes in the order of ``figs``, and the counts
     """
-    rc = rc_in_force()
-    store = Store(FIGURE_NAMESPACE, root, enabled=use_cache, compressed=True)
-    keys = [_key_or_none(f, rc) for f in figs]
-    out: list[bytes | None] = [None] * len(figs)
-    todo: list[int] = []
-    for n, key in enumerate(keys):
-        got = None if key is None else store.get(key, check=_check_svg)
-        if got is None:
-            todo.append(n)
-        else:
-            out[n] = got[0]["svg"].tobytes()
-    stats = RenderStats(hits=len(figs) - len(todo), rendered=len(todo), damaged=store.damaged)
-    first_seen: dict[str | int, int] = {}
-    ident = [n if k is None else k for n, k in enumerate(keys)]  # an uncacheable figure: itself
-    unique = [n for n in todo if first_seen.setdefault(ident[n], n) == n]
-    # a figure that cannot be pickled cannot travel to a worker either
-    remote = [n for n in unique if keys[n] is not None]
-    stats.workers = _workers(len(remote), workers) if remote else 1
-    rendered: dict[int, bytes] = {}
-    if stats.workers > 1:
-        try:
-            rendered = _render_in_pool([figs[n] for n in remote], rc, stats.workers, remote)
-        except Exception as e:  # noqa: BLE001 - a pool that cannot run: render here
-            log.info("figure pool unavailable (%s: %s); rendering serially", type(e).__name__, e)
-            rendered, stats.workers = {}, 1
-    for n in unique:
-        if n not in rendered:
-            rendered[n] = svg_bytes(figs[n])
-    for n in todo:
-        svg = rendered[first_seen[ident[n]]]
-        out[n] = svg
-        if keys[n] is not None and n == first_seen[ident[n]]:
-            store.put(keys[n], {"svg": np.frombuffer(svg, dtype=np.uint8)}, {"bytes": len(svg)})
-    return [s for s in out if s is not None], stats
+    r = FigureRenderer(root=root, use_cache=use_cache, workers=workers)
+    r.add(figs)
+    return r.finish()
 
 
-def _render_in_pool(
-    figs: Sequence[Any], rc: dict[str, Any], workers: int, index: Sequence[int]
-) -> dict[int, bytes]:
+def _pool(workers: int) -> ProcessPoolExecutor:
     import multiprocessing
 
-    payload = [figure_bytes(f) for f in figs]
-    # biggest first, so that one long figure does not finish last alone
-    order = sorted(range(len(figs)), key=lambda k: -len(payload[k]))
     # a fresh server process imports this module once; workers fork from it ready to draw
     # (forking this process instead could inherit locks held by its other threads)
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload([__name__])
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures = {k: pool.submit(_render_pickled, payload[k], rc) for k in order}
-        return {index[k]: fut.result() for k, fut in futures.items()}
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)

@@ -119,3 +119,28 @@ def test_misses_render_in_worker_processes_like_here(tmp_path) -> None:
     for a, b in zip(pooled, here, strict=True):
         # the same drawing: the same number of paths and glyph uses (ids and dates differ)
         assert a.count(b"<path") == b.count(b"<path") and a.count(b"<use") == b.count(b"<use")
+
+
+def test_one_miss_alone_is_rendered_here_without_a_pool(tmp_path) -> None:
+    with P.figure_style():
+        r = FC.FigureRenderer(root=tmp_path, workers=2)
+        r.add([_decay()])
+        assert r._pool is None  # no process started for a single figure
+        svgs, stats = r.finish()
+    assert stats.workers == 1 and stats.rendered == 1 and b"<svg" in svgs[0]
+
+
+@pytest.mark.slow
+def test_figures_added_section_by_section_render_while_the_next_are_built(tmp_path) -> None:
+    with P.figure_style():
+        r = FC.FigureRenderer(root=tmp_path, workers=2)
+        r.add([_decay(0.1)])
+        r.add([_decay(0.2), _decay(0.1)])  # a second miss starts the pool; a repeat waits
+        assert r._pool is not None and len(r._futures) == 2
+        svgs, stats = r.finish()
+        assert stats.workers == 2 and (stats.rendered, stats.hits) == (3, 0)
+        assert svgs[0] == svgs[2] and r._pool is None
+        again = FC.FigureRenderer(root=tmp_path, workers=2)
+        again.add([_decay(0.2), _decay(0.1)])
+        _, stats = again.finish()
+    assert (stats.hits, stats.rendered, stats.workers) == (2, 0, 1)

@@ -22,6 +22,7 @@ from comparisons.report._allmetrics import (
     metrics,
     unit_of,
 )
+from comparisons.report._pagecheck import half_empty_pages, page_fills
 from comparisons.report._typst import escape, metrics_markup, parameter_rows
 
 HOSTILE = [
@@ -183,6 +184,9 @@ def test_tiny_report_reads_like_a_paper(tiny) -> None:
     assert contents and "1. Fig 4" in contents[0]
     for n, page in enumerate(pages, 1):  # the page number closes every page's text
         assert re.search(rf"(^|\n)\s*{n}\s*$", page), (n, page[-200:])
+    # no page ends above its middle but a section's last one (sections start on a new page)
+    fills = page_fills(tmp / "report.pdf")
+    assert half_empty_pages(fills) == [], [(f.page, round(f.used, 2)) for f in fills]
     text = "\n".join(pages)
     assert "Figure 1:" in text and "Table 1:" in text
     assert not re.findall(r"\b(None|nan|NaN)\b", text)
