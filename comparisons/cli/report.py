@@ -18,8 +18,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
             "the model's equations, a summary of every verdict, one section per figure of the "
             "paper and an appendix of every metric (also written as report-metrics.csv beside "
             "the PDF). Discrete runs and "
-            "FE solutions are cached (.cache/centroid-fe or $CENTROID_FE_CACHE), so a second "
-            "run only redraws. Exit code 1 if a section could not be built."
+            "FE solutions are cached (.cache/centroid-fe or $CENTROID_FE_CACHE), and so is each "
+            "figure's drawing, so a second run only redraws what changed. Exit code 1 if a "
+            "section could not be built."
         ),
     )
     p.add_argument(
@@ -42,6 +43,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="TEXT",
         help="build only sections whose title contains TEXT (repeatable)",
     )
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="processes drawing the figures not in the cache (default: one per core; "
+        "1: draw them in the main process)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -54,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
         use_cache=not args.no_cache,
         progress=False if args.quiet else None,
         only=tuple(args.only) if args.only else None,
+        workers=args.workers,
     )
     build = build_report(args.out, config, gallery=args.gallery)
     verdicts = {True: "holds", False: "does not hold", None: "no verdict"}

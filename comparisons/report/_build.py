@@ -231,7 +231,9 @@ def build_report(
     if out.name == METRICS_CSV:
         raise ReportError(f"{out}: this name is taken by the metrics table; name the PDF otherwise")
     ctx = ReportContext(config)
-    renderer = FigureRenderer(root=config.cache_dir, use_cache=config.use_cache)
+    renderer = FigureRenderer(
+        root=config.cache_dir, use_cache=config.use_cache, workers=config.workers
+    )
     try:
         with figure_style():
             sections = _build_sections(ctx, renderer.add)

@@ -192,6 +192,9 @@ class ReportConfig:
         Progress bar; ``None`` = on a terminal only.
     only : tuple of str or None
         Build only the sections whose title contains one of these strings.
+    workers : int or None
+        Processes rendering the figures not found in the cache (None: one per
+        core; 1: render in this process).
     """
 
     tiny: bool = False
@@ -199,6 +202,7 @@ class ReportConfig:
     cache_dir: Path | None = None
     progress: bool | None = None
     only: tuple[str, ...] | None = None
+    workers: int | None = None
 
     @property
     def fe_refine(self) -> int | None:

@@ -197,10 +197,9 @@ def _check_svg(arrays: dict[str, np.ndarray], meta: dict) -> None:
 
 
 def _workers(misses: int, workers: int | None) -> int:
-    """Processes for ``misses`` figures: ``workers``, else the environment, else the cores."""
+    """Processes for ``misses`` figures: ``workers``, else one per core."""
     if workers is None:
-        env = os.environ.get("CENTROID_FE_REPORT_WORKERS")
-        workers = int(env) if env else (os.cpu_count() or 1)
+        workers = os.cpu_count() or 1
     return max(1, min(int(workers), misses))
 
 
@@ -217,8 +216,8 @@ class FigureRenderer:
     ----------
     root : the cache root (default: the toolkit's cache root)
     use_cache : False renders every figure and stores nothing
-    workers : worker processes (default: the cores, or ``$CENTROID_FE_REPORT_WORKERS``);
-        1 renders every miss in this process, in :meth:`finish`
+    workers : worker processes (default: one per core); 1 renders every miss in
+        this process, in :meth:`finish`
     """
 
     def __init__(

@@ -144,3 +144,29 @@ def test_figures_added_section_by_section_render_while_the_next_are_built(tmp_pa
         again.add([_decay(0.2), _decay(0.1)])
         _, stats = again.finish()
     assert (stats.hits, stats.rendered, stats.workers) == (2, 0, 1)
+
+
+def test_the_cli_passes_its_worker_count_to_the_renderer(tmp_path, monkeypatch) -> None:
+    import comparisons.report as R
+    from comparisons.cli import main
+    from comparisons.report import _build
+    from comparisons.report import _context as report_context
+
+    R.load_extensions()
+    monkeypatch.setattr(report_context, "_REGISTRY", [])
+    seen = []
+
+    class Recording(FC.FigureRenderer):
+        def __init__(self, **kw):
+            seen.append(kw["workers"])
+            super().__init__(**kw)
+
+    monkeypatch.setattr(_build, "FigureRenderer", Recording)
+
+    @R.register_section(10, "Two figures")
+    def two(ctx):
+        return R.Section(title="", figures=[R.Figure(_decay(0.1), "a"), R.Figure(_decay(0.2), "b")])
+
+    monkeypatch.setenv("CENTROID_FE_CACHE", str(tmp_path / "cache"))
+    assert main(["report", "--out", str(tmp_path / "r.pdf"), "--quiet", "--workers", "1"]) == 0
+    assert seen == [1]
