@@ -67,10 +67,14 @@ class _FigurePickler(pickle.Pickler):
     on demand from the points and triangles.)
     """
 
-    def reducer_override(self, obj: Any) -> Any:
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         from matplotlib.tri import Triangulation
 
-        if isinstance(obj, Triangulation):
+        self._triangulation = Triangulation  # resolved once: this hook runs for every object
+
+    def reducer_override(self, obj: Any) -> Any:
+        if isinstance(obj, self._triangulation):
             return (type(obj), (obj.x, obj.y, obj.triangles, obj.mask))
         return NotImplemented
 
@@ -78,13 +82,17 @@ class _FigurePickler(pickle.Pickler):
 class _KeyPickler(_FigurePickler):
     """A figure pickler whose output is a deterministic function of the figure's content."""
 
-    def reducer_override(self, obj: Any) -> Any:
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         from matplotlib.cbook import CallbackRegistry
         from matplotlib.transforms import TransformNode
 
-        if isinstance(obj, CallbackRegistry):
+        self._callbacks, self._transform = CallbackRegistry, TransformNode
+
+    def reducer_override(self, obj: Any) -> Any:
+        if isinstance(obj, self._callbacks):
             return (dict, ())
-        if isinstance(obj, TransformNode):
+        if isinstance(obj, self._transform):
             state = obj.__getstate__()
             state.pop("_parents", None)  # {id(parent): weakref}: ids differ between builds
             return (type(obj), (), state)
