@@ -205,9 +205,12 @@ def _check_svg(arrays: dict[str, np.ndarray], meta: dict) -> None:
 
 
 def _workers(misses: int, workers: int | None) -> int:
-    """Processes for ``misses`` figures: ``workers``, else one per core."""
+    """Processes for ``misses`` figures: ``workers``, else one per core this process may use."""
     if workers is None:
-        workers = os.cpu_count() or 1
+        try:
+            workers = len(os.sched_getaffinity(0))
+        except AttributeError:  # no affinity on this platform
+            workers = os.cpu_count() or 1
     return max(1, min(int(workers), misses))
 
 
