@@ -17,13 +17,14 @@ import os
 import re
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..io import bytes_writer, write_outputs
 from ..provenance import provenance
-from ._allmetrics import metrics_csv, metrics_table
+from ._allmetrics import metrics, metrics_csv, metrics_table
 from ._context import (
     ReportConfig,
     ReportContext,
@@ -31,6 +32,7 @@ from ._context import (
     Section,
     registered_sections,
 )
+from ._figcache import FigureRenderer
 from ._typst import FigureFile, document
 
 __all__ = ["ReportBuild", "build_report", "METRICS_CSV"]
@@ -90,7 +92,10 @@ def _progress(total: int, enabled: bool | None):
     return tqdm(total=total, desc="report", unit="section", file=sys.stderr, leave=False)
 
 
-def _build_sections(ctx: ReportContext) -> list[Section]:
+def _build_sections(
+    ctx: ReportContext, on_figures: Callable[[list[Any]], None] | None = None
+) -> list[Section]:
+    """Every selected section, built in order; ``on_figures`` gets each one's figures."""
     todo = registered_sections()
     if ctx.config.only:
         todo = [r for r in todo if any(s.lower() in r[1].lower() for s in ctx.config.only)]
@@ -109,6 +114,8 @@ def _build_sections(ctx: ReportContext) -> list[Section]:
                 sec = Section(title=title, error=f"{type(e).__name__}: {e}")
             sec.seconds = time.perf_counter() - t0
             sections.append(sec)
+            if on_figures is not None and sec.figures:
+                on_figures([f.fig for f in sec.figures])
             if bar is not None:
                 bar.update(1)
     finally:
@@ -117,16 +124,31 @@ def _build_sections(ctx: ReportContext) -> list[Section]:
     return sections
 
 
-def _write_figures(sections: Sequence[Section], folder: Path) -> list[list[FigureFile]]:
-    """Every section's figures as SVG files in ``folder``, numbered in document order."""
+def _write_figures(
+    sections: Sequence[Section], folder: Path, renderer: FigureRenderer, timings: dict[str, float]
+) -> list[list[FigureFile]]:
+    """Every section's figures as SVG files in ``folder``, numbered in document order.
+
+    ``renderer`` got the figures while the sections were built: an unchanged
+    figure's SVG comes from the cache, the others were rendered meanwhile by
+    worker processes when there are several (:mod:`comparisons.report._figcache`).
+    """
+    t0 = time.perf_counter()
+    svgs, stats = renderer.finish()
+    if len(svgs) != sum(len(s.figures) for s in sections):
+        raise RuntimeError("the figures rendered are not the sections' figures")
+    timings["figures (waiting for the renderer)"] = time.perf_counter() - t0
+    timings["figures rendered"] = float(stats.rendered)
+    timings["figures cached"] = float(stats.hits)
+    timings["figure workers"] = float(stats.workers)
     out: list[list[FigureFile]] = []
     n = 0
     for s in sections:
         files = []
         for f in s.figures:
+            name = f"figure-{n + 1}.svg"
+            (folder / name).write_bytes(svgs[n])
             n += 1
-            name = f"figure-{n}.svg"
-            f.fig.savefig(folder / name, format="svg")
             w, h = (float(v) for v in f.fig.get_size_inches())
             files.append(FigureFile(name, f.caption, w, h, f"fig-{n}"))
         out.append(files)
@@ -153,22 +175,29 @@ def _configuration(config: ReportConfig) -> str:
     )
 
 
-def _typeset(sections: list[Section], config: ReportConfig) -> tuple[bytes, str, bytes]:
+def _typeset(
+    sections: list[Section],
+    config: ReportConfig,
+    timings: dict[str, float],
+    renderer: FigureRenderer,
+) -> tuple[bytes, str, bytes]:
     """PDF bytes, Typst source and metrics CSV of the built sections."""
-    metrics = metrics_table(sections)
+    every = metrics(sections)
     with tempfile.TemporaryDirectory(prefix="centroid-fe-report-") as tmp:
         folder = Path(tmp)
-        figures = _write_figures(sections, folder)
+        figures = _write_figures(sections, folder, renderer, timings)
         source = document(
             sections,
             figures,
-            metrics,
+            every,
             prov=provenance(),
             date=_dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M:%S %Z"),
             configuration=_configuration(config),
         )
+        t0 = time.perf_counter()
         pdf = _compile(source, folder)
-    return pdf, source, metrics_csv(metrics)
+        timings["typst"] = time.perf_counter() - t0
+    return pdf, source, metrics_csv(metrics_table(sections))
 
 
 def build_report(
@@ -202,17 +231,23 @@ def build_report(
     if out.name == METRICS_CSV:
         raise ReportError(f"{out}: this name is taken by the metrics table; name the PDF otherwise")
     ctx = ReportContext(config)
-    with figure_style():
-        sections = _build_sections(ctx)
-        if not sections:
-            raise ReportError("no section matches; nothing to report")
-        if gallery is not None:
-            from ..figures import write_gallery
+    renderer = FigureRenderer(
+        root=config.cache_dir, use_cache=config.use_cache, workers=config.workers
+    )
+    try:
+        with figure_style():
+            sections = _build_sections(ctx, renderer.add)
+            if not sections:
+                raise ReportError("no section matches; nothing to report")
+            if gallery is not None:
+                from ..figures import write_gallery
 
-            write_gallery(sections, gallery)
-        t1 = time.perf_counter()
-        pdf, source, csv = _typeset(sections, config)
-        ctx.timings["typeset"] = time.perf_counter() - t1
+                write_gallery(sections, gallery)
+            t1 = time.perf_counter()
+            pdf, source, csv = _typeset(sections, config, ctx.timings, renderer)
+            ctx.timings["typeset"] = time.perf_counter() - t1
+    finally:
+        renderer.close()
     write_outputs(out.parent, {out.name: bytes_writer(pdf), METRICS_CSV: bytes_writer(csv)})
     build = ReportBuild(
         path=out,

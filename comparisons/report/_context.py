@@ -74,12 +74,20 @@ class Figure:
 
 @dataclass
 class Table:
-    """A small table drawn in monospace: ``rows`` of cells (numbers are formatted)."""
+    """A small table: ``rows`` of cells (numbers are formatted).
+
+    ``units``, optional, gives the unit of each column for the appendix of every
+    metric and ``report-metrics.csv``: ``"a"`` (the lattice step), ``"U"`` (the
+    largest prescribed displacement), ``"steps"``, ``"E(0)"``, ... and ``""`` for
+    a dimensionless number or a count; a column without an entry (or ``None``)
+    has no stated unit and the appendix prints a dash rather than guess.
+    """
 
     title: str
     columns: list[str]
     rows: list[list[Any]]
     note: str = ""
+    units: list[str | None] | None = None
 
 
 @dataclass
@@ -184,6 +192,9 @@ class ReportConfig:
         Progress bar; ``None`` = on a terminal only.
     only : tuple of str or None
         Build only the sections whose title contains one of these strings.
+    workers : int or None
+        Processes rendering the figures not found in the cache (None: one per
+        core; 1: render in this process).
     """
 
     tiny: bool = False
@@ -191,6 +202,7 @@ class ReportConfig:
     cache_dir: Path | None = None
     progress: bool | None = None
     only: tuple[str, ...] | None = None
+    workers: int | None = None
 
     @property
     def fe_refine(self) -> int | None:
