@@ -12,6 +12,7 @@ tiny (CI) report runs no sweep: it shows what exists and names the commands.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 from pathlib import Path
 
@@ -30,8 +31,12 @@ STUDIES = (
 SWEEPS = Path("reports/sweeps")
 
 
-def study_folder(ctx: ReportContext, name: str) -> tuple[Path | None, str]:
-    """The folder to read for study ``name`` and how it came to be there."""
+def study_folder(ctx: ReportContext, name: str, client=None) -> tuple[Path | None, str]:
+    """The folder to read for study ``name`` and how it came to be there.
+
+    ``client``: a dask client to run the small grid on (default: the sweep's own
+    local cluster).
+    """
     from ..sweep import sweep, sweep_file
 
     full = SWEEPS / name
@@ -40,10 +45,37 @@ def study_folder(ctx: ReportContext, name: str) -> tuple[Path | None, str]:
         return full, f"full grid, run {when:%Y-%m-%d %H:%M} (`centroid-fe sweep {name}`)"
     if ctx.config.tiny:
         return None, f"not run: `centroid-fe sweep {name}` fills it"
-    small = ctx.cache_dir / "sweeps" / f"{name}-small"
+    small = _small_folder(ctx, name)
     ctx.status(f"{name}-small: sweep")
-    sweep(sweep_file(f"{name}-small"), out=small, workers=2, quiet=True, figures=False)
+    sweep(
+        sweep_file(f"{name}-small"), out=small, workers=2, client=client, quiet=True, figures=False
+    )
     return small, f"small grid run by the report; the full one: `centroid-fe sweep {name}`"
+
+
+def _small_folder(ctx: ReportContext, name: str) -> Path:
+    return ctx.cache_dir / "sweeps" / f"{name}-small"
+
+
+def _pending(ctx: ReportContext, name: str) -> bool:
+    """Whether the report would have to run points of study ``name``'s small grid."""
+    from ..sweep import prepare_sweep, read_rows, sweep_file
+
+    if (SWEEPS / name / "sweep.csv").is_file() or ctx.config.tiny:
+        return False
+    _, points, _ = prepare_sweep(sweep_file(f"{name}-small"))
+    rows = read_rows(_small_folder(ctx, name))
+    return any(rows.get(p.hash, {}).get("status") != "ok" for p in points)
+
+
+def _shared_client(ctx: ReportContext, stack: contextlib.ExitStack):
+    """One local cluster for every study that has points to run (None when none has):
+    starting a cluster costs about 2 s, once instead of once per study."""
+    from ..sweep import dask_client
+
+    if not any(_pending(ctx, name) for name, _, _ in STUDIES):
+        return None
+    return stack.enter_context(dask_client(workers=2))
 
 
 @register_section(290, "Parameter studies: phase diagram, plateau growth, size convergence")
@@ -51,15 +83,17 @@ def parameter_studies(ctx: ReportContext) -> Section:
     from ..sweep import sweep_result
 
     figures, rows = [], []
-    for name, column, caption in STUDIES:
-        folder, how = study_folder(ctx, name)
-        if folder is None:
-            rows.append([name, "-", "-", how])
-            continue
-        res = sweep_result(folder, column if column in _columns(folder) else None)
-        ok = sum(1 for r in res.table.rows if r.get("status") == "ok")
-        rows.append([name, len(res.table.rows), ok, how])
-        figures.append(Figure(res.figure, f"{caption} ({how})."))
+    with contextlib.ExitStack() as stack:
+        client = _shared_client(ctx, stack)
+        for name, column, caption in STUDIES:
+            folder, how = study_folder(ctx, name, client)
+            if folder is None:
+                rows.append([name, "-", "-", how])
+                continue
+            res = sweep_result(folder, column if column in _columns(folder) else None)
+            ok = sum(1 for r in res.table.rows if r.get("status") == "ok")
+            rows.append([name, len(res.table.rows), ok, how])
+            figures.append(Figure(res.figure, f"{caption} ({how})."))
     return Section(
         title="",
         claim=(

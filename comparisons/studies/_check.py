@@ -250,8 +250,9 @@ def update_baseline(
             "comparisons.studies.REGRESSION_SET: the discrete scene (direct equilibrium where "
             "possible) and its FE comparisons with the scene's tolerance. `spread` is the "
             "largest movement of the metric over the perturbations "
-            f"{', '.join(p.name for p in PERTURBATIONS)} (comparisons/studies/_noise.py; measured by "
-            "`centroid-fe check --update --measure`; `worst` names the perturbation that moved "
+            f"{', '.join(p.name for p in PERTURBATIONS)} (comparisons/studies/_noise.py; "
+            "measured by `centroid-fe check --update --measure`; `worst` names the perturbation "
+            "that moved "
             f"it most). tol = max({SAFETY:g} x spread, floor x max(|value|, unit)) with floors "
             + ", ".join(f"{k} {v:g}" for k, v in FLOORS.items())
             + " (residual: absolute); unit is what the metric measures U in. "
