@@ -8,6 +8,7 @@ from ._data import (
     Series,
     ZoomPanel,
 )
+from ._errormap import ERRORMAP_GID, ErrorMap, errormap_figure
 from ._fields import (
     draw_field,
 )
@@ -78,6 +79,9 @@ __all__ = [
     "ZoomPanel",
     "Series",
     "draw_field",
+    "ErrorMap",
+    "errormap_figure",
+    "ERRORMAP_GID",
     "broken_ranks",
     "draw_cracked_lattice",
     "broken_lattice_figure",

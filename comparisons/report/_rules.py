@@ -39,6 +39,10 @@ __all__ = [
     "release_rule",
     "rate_rule",
     "overlay_rule",
+    "GRADIENT_GAIN",
+    "closest_rule",
+    "gradient_helps_rule",
+    "stencil_sign_rule",
     "decay_rule",
     "appendix_rule",
     "uniaxial_rule",
@@ -61,6 +65,8 @@ RETURNED = 1e-3
 DIFFERENT = 1e-3
 #: Fig 8: the matching continuum reproduces the discrete shape if rms / U is below this.
 SHAPE_RMS_OK = 0.1
+#: Identification: the gradient term "helps" when some l lowers rms by this fraction below l -> 0.
+GRADIENT_GAIN = 0.01
 #: Pseudo-leader independence: limits agree up to a translation within this (units of a).
 INDEPENDENT = 1e-6
 #: Fig 9-11: the stretched exponential fits if the rms misfit of log(E/E0) is below this.
@@ -199,6 +205,67 @@ def overlay_rule(rms: Mapping[tuple[str, str], float]) -> Verdict:
         if any(k == kind for k, _ in rms)
     }
     return Verdict(bool(ok_f and ok_s), {"fni": f, "sni": s, "closest": closest})
+
+
+def closest_rule(rms: Mapping[str, float], expected: str) -> Verdict:
+    """Identification: ``expected`` is the continuum closest to a lattice (smallest rms / U).
+
+    ``rms`` maps a model name to its rms / U (non-finite values are left out);
+    fails when ``expected`` is missing or beaten. Numbers: ``closest`` (model),
+    ``best`` (its rms), ``runner_up`` (the next model or None), ``margin``
+    (runner-up rms over best, inf without a runner-up), ``expected`` (its rms or None).
+    """
+    finite = sorted((float(v), k) for k, v in rms.items() if v is not None and np.isfinite(v))
+    if not finite:
+        return Verdict(False, {"closest": None, "best": None, "runner_up": None,
+                               "margin": float("inf"), "expected": None})  # fmt: skip
+    best, name = finite[0]
+    runner = finite[1][1] if len(finite) > 1 else None
+    margin = ratio(finite[1][0], best) if len(finite) > 1 else float("inf")
+    exp = rms.get(expected)
+    return Verdict(
+        bool(name == expected),
+        {"closest": name, "best": best, "runner_up": runner, "margin": margin, "expected": exp},
+    )
+
+
+def gradient_helps_rule(profile: Sequence[tuple[float, float]]) -> Verdict:
+    """Identification: some gradient length ``l`` beats the smallest one by :data:`GRADIENT_GAIN`.
+
+    ``profile`` lists ``(l, rms / U)`` at the best patch; its smallest ``l`` is
+    the Cauchy limit of the second-gradient model. Holds when the best rms is at
+    most ``(1 - GRADIENT_GAIN)`` times the rms at the smallest ``l`` (so the
+    best ``l`` is not the smallest). Fails on fewer than two points.
+    Numbers: ``smallest``, ``rms_smallest``, ``best_length``, ``best_rms``,
+    ``gain`` (``1 - best_rms / rms_smallest``).
+    """
+    pts = sorted((float(v), float(r)) for v, r in profile)
+    if len(pts) < 2:
+        return Verdict(False, {"smallest": None, "rms_smallest": None, "best_length": None,
+                               "best_rms": None, "gain": 0.0})  # fmt: skip
+    l0, r0 = pts[0]
+    lb, rb = min(pts, key=lambda p: p[1])
+    gain = 1.0 - rb / r0 if r0 > 0 else 0.0
+    return Verdict(
+        bool(rb <= (1.0 - GRADIENT_GAIN) * r0),
+        {"smallest": l0, "rms_smallest": r0, "best_length": lb, "best_rms": rb, "gain": gain},
+    )
+
+
+def stencil_sign_rule(l2: float, helps: bool) -> Verdict:
+    """Identification: the stencil's continuum limit predicts whether the gradient term helps.
+
+    ``l2`` is the lattice's fourth-order coefficient relative to its Laplacian,
+    as a squared length (units of a^2, direction-averaged); Mindlin's
+    one-length model has ``+l^2``, so a real ``l`` exists only for ``l2 > 0``.
+    Holds when that prediction (``l2 > 0``) agrees with the measured ``helps``.
+    Numbers: ``predicted`` (bool), ``length`` (``sqrt(|l2|)``, units of a), ``sign`` (+1/-1).
+    """
+    predicted = bool(l2 > 0)
+    return Verdict(
+        predicted == bool(helps),
+        {"predicted": predicted, "length": float(np.sqrt(abs(l2))), "sign": 1 if l2 > 0 else -1},
+    )
 
 
 # ---------------------------------------------------------- Fig 9-12, appendix
