@@ -45,6 +45,7 @@ EXTENSION_MODULES: tuple[str, ...] = (
     "comparisons.report._fig4_5",
     "comparisons.report._fig6_7",
     "comparisons.report._fig8",
+    "comparisons.report._identified",
     "comparisons.report._fig9_12",
     "comparisons.report._fracture",
     "comparisons.report._appendix",

@@ -1,0 +1,448 @@
+"""Report section: which continuum is the lattice, and the comparison claims re-judged there.
+
+The Fig 4/5 (b) and Fig 8 sections compare each lattice with continua at
+hand-picked parameters (a rigid patch of half-width a/2, nu = 0, l = a). Here
+the continua's parameters are first fitted to each lattice
+(:mod:`._identified_fits`), and every claim is judged twice, at the scene's
+parameters and at the identified ones. The stencil's continuum limit
+(:func:`discrete.stencil_of`) says whether Mindlin's gradient term can help at
+all: its fourth-order coefficient against Mindlin's ``+l^2``.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..engine import FECache
+from ..figures import MODEL_LABELS, ErrorMap, FEField, Panel, errormap_figure, panels_figure
+from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._identified_fits import LENGTHS, REDUCED_LEVEL, TINY_LENGTHS, Fit, fit_model, scan_length
+from ._identified_fits import identify_command as command
+from ._rules import (
+    GRADIENT_GAIN,
+    SHAPE_RMS_OK,
+    closest_rule,
+    gradient_helps_rule,
+    overlay_rule,
+    static_pull_rule,
+    stencil_sign_rule,
+)
+from ._shapes import defects, fe_field, grid, leader_positions, leader_ranks
+
+__all__ = ["identified_section", "stencil_numbers", "LATTICES"]
+
+#: The Fig 8 lattices, their scenes and the continuum the paper pairs each with.
+LATTICES = {
+    "FNI": ("fig8-fni", "cauchy"),
+    "SNI": ("fig8-sni", "second_gradient"),
+    "SNI ring": ("fig8-sni-ring", "second_gradient"),
+    "SNI neg": ("fig8-sni-neg", "second_gradient"),
+}
+#: The tiny (CI) report identifies the paper's two lattices only.
+TINY_LATTICES = ("FNI", "SNI")
+
+
+def stencil_numbers(lattice: Any) -> dict[str, float]:
+    """The continuum limit of a lattice's stencil, relative to its Laplacian.
+
+    Per component the lattice's limit is ``-Lap u + c1 a^2 Lap^2 u + c2 a^2
+    (d_x^4 + d_y^4) u``; on a plane wave of direction ``phi`` the fourth-order
+    term relative to the second is ``(c1 + c2 (cos^4 + sin^4)) a^2 |k|^2``,
+    Mindlin's one-length model gives ``+l^2 |k|^2``. Returns ``c1``, ``c2``,
+    ``l2`` (the direction average ``c1 + 3 c2 / 4``, units of a^2), ``l2_axis``
+    (``c1 + c2``), ``l2_diagonal`` (``c1 + c2 / 2``) and ``diffusivity``.
+    """
+    s = lattice.stencil
+    return {
+        "c1": float(s.c1),
+        "c2": float(s.c2),
+        "l2": float(s.c1 + 0.75 * s.c2),
+        "l2_axis": float(s.c1 + s.c2),
+        "l2_diagonal": float(s.c1 + 0.5 * s.c2),
+        "diffusivity": float(s.diffusivity),
+    }
+
+
+def _plan(ctx: ReportContext) -> dict[str, Any]:
+    tiny = ctx.config.tiny
+    return {
+        "lattices": TINY_LATTICES if tiny else tuple(LATTICES),
+        "cauchy": ("patch",) if tiny else ("poisson", "patch"),
+        "lengths": TINY_LENGTHS if tiny else LENGTHS,
+        "sg_for_fni": not tiny,
+    }
+
+
+def _fits(ctx: ReportContext, scene: Any, plan: dict, cache: FECache, *, sg: bool, cauchy: bool):
+    """``{model: Fit}`` of one scene: homogenized patch, Cauchy, second-gradient scan."""
+    out: dict[str, Fit] = {}
+    if sg or "homogenized" in scene.continuum.models:
+        ctx.status(f"{scene.name}: identifying the homogenized patch")
+        out["homogenized"] = fit_model(scene, "homogenized", ("patch",), cache)
+    if cauchy:
+        ctx.status(f"{scene.name}: identifying Cauchy {', '.join(plan['cauchy'])}")
+        out["cauchy"] = fit_model(scene, "cauchy", plan["cauchy"], cache)
+    if sg:
+        ctx.status(f"{scene.name}: second gradient over l")
+        out["second_gradient"] = scan_length(
+            scene, out["homogenized"].values["patch"], plan["lengths"], cache, "the homogenized fit"
+        )
+    return out
+
+
+def _values(f: Fit) -> str:
+    parts = []
+    for name in (*f.fitted, *f.held):
+        v = f.values.get(name)
+        iv = f.interval.get(name)
+        s = f"{name} {fmt(v)}"
+        if iv is not None:
+            s += f" [{fmt(iv[0])}, {fmt(iv[1])}]"
+        if name in f.held:
+            s += " (held)"
+        parts.append(s)
+    if f.poisson_2d is not None:
+        parts.append(f"2D ratio {fmt(f.poisson_2d)}")
+    return "; ".join(parts)
+
+
+def _source(f: Fit) -> str:
+    if f.source == "full":
+        return f"full, {f.date}, FE level {f.level}"
+    return f"reduced, FE level {f.level}"
+
+
+def _vertex_defect(scene: Any, f: Fit | None, u: np.ndarray | None = None) -> float | None:
+    if f is None and u is None:
+        return None
+    pts = scene.model.lattice.reference()
+    disp = f.u if u is None else u
+    x = pts + np.asarray(disp).reshape(pts.shape)
+    vtx = x[leader_ranks(scene)[0]]
+    return defects(x, vtx, scene.model.lattice.a)[0]
+
+
+def _word(v: Any) -> str:
+    return "holds" if v.holds else "fails"
+
+
+@register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")
+def identified_section(ctx: ReportContext) -> Section:
+    t_start = time.perf_counter()
+    plan = _plan(ctx)
+    cache = FECache(ctx.cache_dir, enabled=ctx.config.use_cache)
+    fits: dict[str, dict[str, Fit]] = {}
+    for kind in plan["lattices"]:
+        scene = ctx.scene(LATTICES[kind][0])
+        sg = kind != "FNI" or plan["sg_for_fni"]
+        fits[kind] = _fits(ctx, scene, plan, cache, sg=sg, cauchy=True)
+    s5f, s5s = ctx.scene("fig5-static-fni"), ctx.scene("fig5-static-sni")
+    f5 = {
+        "FNI": _fits(ctx, s5f, plan, cache, sg=False, cauchy=True),
+        "SNI": _fits(ctx, s5s, plan, cache, sg=True, cauchy=False),
+    }
+
+    # -- the claims, at the scene's parameters and at the identified ones
+    c5f, c5s = ctx.compare(s5f), ctx.compare(s5s)
+    d_scene = {
+        "fni": _vertex_defect(s5f, None, c5f.u_discrete),
+        "sni": _vertex_defect(s5s, None, c5s.u_discrete),
+        "cauchy": _vertex_defect(s5f, None, c5f.u_models.get("cauchy")),
+        "sg": _vertex_defect(s5s, None, c5s.u_models.get("second_gradient")),
+    }
+    pull_scene = static_pull_rule(d_scene["fni"], d_scene["sni"], d_scene["cauchy"], d_scene["sg"])
+    d_id = {"cauchy": _vertex_defect(s5f, f5["FNI"]["cauchy"])}
+    d_id["sg"] = _vertex_defect(s5s, f5["SNI"]["second_gradient"])
+    pull_id = static_pull_rule(d_scene["fni"], d_scene["sni"], d_id["cauchy"], d_id["sg"])
+    rms_scene = {(k, m): f.rms_default for k in ("FNI", "SNI") for m, f in fits[k].items()}
+    rms_id = {(k, m): f.rms for k in ("FNI", "SNI") for m, f in fits[k].items()}
+    over_scene, over_id = overlay_rule(rms_scene), overlay_rule(rms_id)
+
+    # -- closest continuum, gradient profile, stencil
+    closest, helps, sign, stencil = {}, {}, {}, {}
+    for kind, per in fits.items():
+        closest[kind] = closest_rule({m: f.rms for m, f in per.items()}, LATTICES[kind][1])
+        stencil[kind] = stencil_numbers(ctx.scene(LATTICES[kind][0]).model.lattice)
+        if "second_gradient" in per:
+            helps[kind] = gradient_helps_rule(per["second_gradient"].profile)
+            sign[kind] = stencil_sign_rule(stencil[kind]["l2"], helps[kind].holds)
+    sni_helps = helps.get("SNI")
+    verdict = bool(pull_id.holds and over_id.holds and sni_helps is not None and sni_helps.holds)
+
+    id_rows = []
+    for label, per in [*fits.items(), *(("Fig 5 " + k, v) for k, v in f5.items())]:
+        for m, f in per.items():
+            id_rows.append(
+                [
+                    label,
+                    MODEL_LABELS.get(m, m),
+                    _values(f),
+                    ", ".join(f.flags) or "none",
+                    f.rms_default,
+                    f.rms,
+                    _source(f),
+                ]
+            )
+    close_rows = []
+    for kind, v in closest.items():
+        close_rows.append(
+            [
+                kind,
+                MODEL_LABELS[v["closest"]],
+                v["best"],
+                MODEL_LABELS.get(v["runner_up"], v["runner_up"]),
+                v["margin"],
+                MODEL_LABELS[LATTICES[kind][1]],
+                "yes" if v.holds else "no",
+            ]
+        )
+    st_rows = []
+    for kind, n in stencil.items():
+        h, sg_ = helps.get(kind), sign.get(kind)
+        st_rows.append(
+            [
+                kind,
+                n["diffusivity"],
+                n["c1"],
+                n["c2"],
+                n["l2"],
+                f"{fmt(n['l2_diagonal'])} .. {fmt(n['l2_axis'])}",
+                fmt(sg_["length"]) if sg_ is not None and sg_["sign"] > 0 else "none (l^2 < 0)",
+                "—"
+                if h is None
+                else f"{'yes' if h.holds else 'no'}: best l {fmt(h['best_length'])},"
+                f" {fmt(100 * h['gain'], 2)} % below l = {fmt(h['smallest'])}",
+                "—" if sg_ is None else ("agrees" if sg_.holds else "disagrees"),
+            ]
+        )
+    disc = pull_scene["discrete"]
+    lattices = f"lattices FNI {fmt(d_scene['fni'])} a vs SNI {fmt(d_scene['sni'])} a: {_word(disc)}"
+
+    def pull_cell(d: dict, v: Any) -> str:
+        cont = v["continua"]
+        word = "not computed" if cont is None else _word(cont)
+        return f"Cauchy {fmt(d['cauchy'])} a vs SG {fmt(d['sg'])} a: {word}; with the {lattices}"
+
+    claim_rows = [
+        [
+            "Fig 4/5 (b): FNI and Cauchy lose convexity near the vertex, SNI and SG much less",
+            pull_cell(d_scene, pull_scene) + f" -> {_word(pull_scene)}",
+            pull_cell(d_id, pull_id) + f" -> {_word(pull_id)}",
+        ],
+        [
+            f"Fig 8: FNI vs Cauchy and SNI vs SG both rms / U < {SHAPE_RMS_OK:g}",
+            f"{fmt(over_scene['fni'])}, {fmt(over_scene['sni'])}: {_word(over_scene)}",
+            f"{fmt(over_id['fni'])}, {fmt(over_id['sni'])}: {_word(over_id)}",
+        ],
+    ]
+
+    text = _verdict_text(pull_scene, pull_id, d_scene, d_id, over_scene, over_id)
+    text += " " + _closest_text(closest) + " " + _gradient_text(fits, helps, sign, stencil)
+    figs = _figures(ctx, fits)
+    reduced = (
+        f"Reduced identification (the report's default, labelled 'reduced'): every FE solve on "
+        f"mesh level {REDUCED_LEVEL}; Cauchy fits {', '.join(plan['cauchy'])} and the "
+        f"homogenized model patch with the toolkit's fit (grid, least squares, 1 % profile "
+        f"intervals); the second gradient is scanned over l = "
+        f"{', '.join(f'{v:g}' for v in plan['lengths'])} a at the homogenized fit's patch "
+        f"(no interval: a scan). A full-size result left under reports/ by e.g. "
+        f"'{command('fig8-sni', 'second_gradient', ('length', 'patch'))}' (or with --out "
+        f"reports/...) for the same scene replaces the reduced one, marked 'full' with its date."
+    )
+    ctx.timings["identified section"] = time.perf_counter() - t_start
+    return Section(
+        title="",
+        claim=(
+            "Paper Fig 4/5 and Fig 8: the FNI lattice behaves like the first-gradient (Cauchy) "
+            "continuum and the SNI lattice like the second-gradient one ('the shape of the "
+            "sample is accurately approximated'; the paper gives no number). Here the continua's "
+            "parameters are fitted to each lattice first, and each claim is judged at the "
+            "scene's parameters and at the identified ones; also: which continuum each lattice "
+            "(and the SNI variants ring and neg) is closest to, and whether Mindlin's gradient "
+            "term helps at any l."
+        ),
+        figures=figs,
+        tables=[
+            Table(
+                "Claims at the scene's parameters and at the identified ones",
+                ["claim", "at the scene's parameters", "at the identified ones"],
+                claim_rows,
+                note="Convexity defects within the vertex radius of the Fig 4/5 (b) section; "
+                "the lattices' own defects are those of that section.",
+            ),
+            Table(
+                "Identified continuum parameters (rms / U of u_D - u_C at the lattice nodes)",
+                [
+                    "lattice",
+                    "model",
+                    "identified [1 % interval]",
+                    "flags",
+                    "rms/U scene's",
+                    "rms/U identified",
+                    "source",
+                ],
+                id_rows,
+                note=reduced,
+            ),
+            Table(
+                "Closest continuum of each lattice (identified parameters)",
+                [
+                    "lattice",
+                    "closest",
+                    "rms / U",
+                    "runner-up",
+                    "runner-up / best",
+                    "paper's pair",
+                    "paper's pair closest",
+                ],
+                close_rows,
+            ),
+            Table(
+                "Continuum limit of the stencil against Mindlin's +l^2",
+                [
+                    "lattice",
+                    "D (a^2/step)",
+                    "c1",
+                    "c2",
+                    "l^2/a^2 (mean)",
+                    "l^2/a^2 diag .. axis",
+                    "implied l / a",
+                    "gradient helps (measured)",
+                    "prediction",
+                ],
+                st_rows,
+                note="Per component the lattice's limit is -Lap u + c1 a^2 Lap^2 u + c2 a^2 "
+                "(d_x^4 + d_y^4) u; relative to its Laplacian the fourth-order term is "
+                "(c1 + c2 (cos^4 + sin^4)) a^2 |k|^2 along a direction, Mindlin's one-length "
+                "model has +l^2 |k|^2 (stiffer at short waves). A real l exists only where "
+                "l^2 > 0; the prediction is that the gradient term then helps, otherwise not.",
+            ),
+        ],
+        verdict=verdict,
+        verdict_text=text,
+        parameters=ctx.parameters(*(ctx.scene(LATTICES[k][0]) for k in fits), s5f, s5s),
+        summary={
+            "FNI vs Cauchy rms/U identified": over_id["fni"],
+            "SNI vs SG rms/U identified": over_id["sni"],
+            "SNI gradient gain": None if sni_helps is None else sni_helps["gain"],
+        },
+    )
+
+
+def _verdict_text(pull_scene, pull_id, d_scene, d_id, over_scene, over_id) -> str:
+    return (
+        f"Rule: the Fig 4/5 (b) and Fig 8 rules of those sections, applied to the identified "
+        f"continua, and Mindlin's term helps SNI (some l lowers rms / U by at least "
+        f"{100 * GRADIENT_GAIN:g} % below its Cauchy limit l -> 0). Fig 4/5 (b): Cauchy "
+        f"{fmt(d_scene['cauchy'])} a vs second gradient {fmt(d_scene['sg'])} a at the scene's "
+        f"parameters ({_word(pull_scene)}), {fmt(d_id['cauchy'])} a vs {fmt(d_id['sg'])} a at the "
+        f"identified ones ({_word(pull_id)}). Fig 8: FNI vs Cauchy rms / U "
+        f"{fmt(over_scene['fni'])} -> {fmt(over_id['fni'])}, SNI vs second gradient "
+        f"{fmt(over_scene['sni'])} -> {fmt(over_id['sni'])} ({_word(over_scene)} -> "
+        f"{_word(over_id)})."
+    )
+
+
+def _closest_text(closest: dict) -> str:
+    parts = []
+    for kind, v in closest.items():
+        runner = v["runner_up"]
+        tail = (
+            f", {fmt(v['margin'])} x closer than {MODEL_LABELS.get(runner, runner)}"
+            if runner is not None
+            else ""
+        )
+        parts.append(
+            f"{kind} is closest to {MODEL_LABELS[v['closest']]} (rms / U {fmt(v['best'])}{tail})"
+        )
+    return "; ".join(parts) + "."
+
+
+def _gradient_text(fits, helps, sign, stencil) -> str:
+    parts = []
+    for kind, h in helps.items():
+        f = fits[kind]["second_gradient"]
+        n, s = stencil[kind], sign[kind]
+        where = f"at patch {fmt(f.values.get('patch'))} a"
+        verb = "helps" if h.holds else "does not help"
+        parts.append(
+            f"Mindlin's gradient term {verb} {kind}: over l = {fmt(f.profile[0][0])} .. "
+            f"{fmt(f.profile[-1][0])} a {where} rms / U is smallest at l = "
+            f"{fmt(h['best_length'])} a ({fmt(h['best_rms'])}, {fmt(100 * h['gain'], 2)} % below "
+            f"l = {fmt(h['smallest'])} a); the stencil's fourth-order coefficient is "
+            f"l^2 = {fmt(n['l2'])} a^2 ({fmt(n['l2_diagonal'])} .. {fmt(n['l2_axis'])} over "
+            f"directions), "
+            + (
+                f"positive, an implied l = {fmt(s['length'])} a"
+                if s["sign"] > 0
+                else "negative: the lattice softens at short waves where Mindlin stiffens, "
+                "so no real l matches"
+            )
+            + f"; prediction {'agrees' if s.holds else 'disagrees'} with the measurement."
+        )
+    return " ".join(parts)
+
+
+def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure]:
+    maps = []
+    for kind, per in fits.items():
+        scene = ctx.scene(LATTICES[kind][0])
+        for m in ("cauchy", "second_gradient", "homogenized"):
+            if m in per:
+                f = per[m]
+                lead = leader_positions(scene, scene.model.x0())
+                maps.append(
+                    ErrorMap(
+                        f"{kind} vs {MODEL_LABELS[m]}\nrms/U {f.rms:.3g} (identified)",
+                        f.points,
+                        f.node_error,
+                        lead,
+                    )
+                )
+    emap = errormap_figure(maps, ncols=3)
+    panels = []
+    for kind in ("FNI", "SNI"):
+        scene_name, paper = LATTICES[kind]
+        scene = ctx.scene(scene_name)
+        cmp = ctx.compare(scene)
+        xd = grid(cmp, cmp.u_discrete)
+        lead = leader_positions(scene, xd)
+        if paper in cmp.u_models:
+            panels.append(
+                Panel(
+                    f"{kind} on {MODEL_LABELS[paper]} (scene's parameters)",
+                    positions=xd,
+                    field=fe_field(cmp, paper),
+                    leaders=lead,
+                )
+            )
+        best = closest_rule({m: f.rms for m, f in fits[kind].items()}, paper)["closest"]
+        fb = fits[kind][best]
+        panels.append(
+            Panel(
+                f"{kind} on {MODEL_LABELS[best]} (identified, best)",
+                positions=xd,
+                field=FEField.from_grid(fb.points, fb.u, label=best),
+                leaders=lead,
+            )
+        )
+    overlay = panels_figure(panels, ncols=2, share=True)
+    return [
+        Figure(
+            overlay,
+            "The paper's pairs at the scene's parameters (FE displacement drawn on the "
+            "deformed FE domain, coloured by |u|, mesh edges not drawn) beside the best-fitting "
+            "continuum at its identified parameters (its displacement at the lattice nodes, "
+            "drawn on the deformed lattice triangulation); discrete equilibria as dots and "
+            "bonds on top, leaders red; common axes and one colour scale.",
+            gallery="overlay-identified",
+        ),
+        Figure(
+            emap,
+            "|u_D - u_C| / U at every lattice node for each lattice and continuum at the "
+            "identified parameters, one colour scale; leaders red.",
+        ),
+    ]

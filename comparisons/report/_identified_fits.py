@@ -1,0 +1,270 @@
+"""The identifications behind the re-judged claims: reduced fits, or full ones left on disk.
+
+The report cannot afford a full-size identification per lattice and model
+(minutes each), so by default it runs a *reduced* one: every FE solve on the
+fixed coarsest mesh level (:data:`REDUCED_LEVEL`), the toolkit's fit for the
+Cauchy and homogenized models, and for the second-gradient model a scan of the
+gradient length at a held patch (an Argyris solve costs seconds even there).
+When ``centroid-fe identify`` has left a full-size result for the same scene,
+model and fitted names under ``reports/``, that one is used instead, with its
+date. All FE solves go through the report's FE cache, so a warm build re-solves
+nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..engine import FECache
+from ..identify import Objective, identify, parameters_for
+from ..provenance import scene_hash
+
+__all__ = [
+    "REDUCED_LEVEL",
+    "LENGTHS",
+    "TINY_LENGTHS",
+    "RESULTS_ROOT",
+    "Fit",
+    "with_model",
+    "full_result",
+    "fit_model",
+    "scan_length",
+    "identify_command",
+]
+
+#: FE mesh level of every reduced identification (the coarsest).
+REDUCED_LEVEL = 0
+#: Gradient lengths (units of a) of the reduced second-gradient scan; the first is the Cauchy limit.
+LENGTHS = (0.01, 0.25, 0.6, 1.2)
+#: The scan of the tiny (CI) report: the Cauchy limit and the scenes' own length.
+TINY_LENGTHS = (0.01, 1.0)
+#: Where ``centroid-fe identify`` writes by default; searched for full-size results.
+RESULTS_ROOT = Path("reports")
+
+
+@dataclass
+class Fit:
+    """One lattice fitted by one continuum model.
+
+    Attributes
+    ----------
+    scene, model : str
+    fitted : tuple of str
+        The parameters fitted (or scanned).
+    values : dict
+        Identified value of each fitted parameter (and the held ones of a scan).
+    rms, rms_default : float
+        rms / U at the identified values and at the scene's own values.
+    interval : dict
+        The 1 % profile interval of each fitted parameter, ``None`` for a scan.
+    flags : list of str
+        ``"<name> at bound"``, ``"<name> flat"``, ``"degenerate"``, ``"scan"``.
+    source : str
+        ``"reduced"`` or ``"full"``.
+    date : str or None
+        Date of a full-size result.
+    level : int
+        FE mesh level of the fit.
+    u : (n, 2) float64
+        The model's displacement at the lattice nodes at the identified values.
+    U : float
+    profile : list of (l, rms)
+        rms / U over the gradient length (second gradient only).
+    seconds : float
+    poisson_2d : float or None
+    held : dict
+        Parameters held at a value during a scan, with where the value came from.
+    points, u_discrete : (n, 2) float64
+        The lattice nodes and the lattice's displacement there (the fitted target).
+    """
+
+    scene: str
+    model: str
+    fitted: tuple[str, ...]
+    values: dict[str, float]
+    rms: float
+    rms_default: float
+    interval: dict[str, tuple[float, float] | None]
+    flags: list[str]
+    source: str
+    level: int
+    u: np.ndarray
+    U: float
+    date: str | None = None
+    profile: list[tuple[float, float]] = field(default_factory=list)
+    seconds: float = 0.0
+    poisson_2d: float | None = None
+    held: dict[str, str] = field(default_factory=dict)
+    points: np.ndarray | None = None
+    u_discrete: np.ndarray | None = None
+
+    @property
+    def node_error(self) -> np.ndarray:
+        """``|u_D - u_C| / U`` at every node."""
+        return np.linalg.norm(self.u_discrete - self.u, axis=1) / self.U
+
+
+def with_model(scene: Any, model: str) -> Any:
+    """The scene with ``model`` added to its ``[continuum]`` models (the same lattice and load)."""
+    models = tuple(scene.continuum.models)
+    if model in models:
+        return scene
+    cont = dataclasses.replace(scene.continuum, models=(*models, model))
+    return dataclasses.replace(scene, continuum=cont)
+
+
+def identify_command(scene: str, model: str, names: tuple[str, ...]) -> str:
+    """The command that leaves a full-size result where :func:`full_result` finds it."""
+    return f"centroid-fe identify {scene} --model {model} --fit {','.join(names)}"
+
+
+def full_result(
+    scene: Any, model: str, names: tuple[str, ...], root: Path | None = None
+) -> tuple[dict, str] | None:
+    """The newest ``identify.json`` under ``root`` for this scene, model and names, and its date.
+
+    Only a document whose scene hash is that of ``scene`` counts (a result of
+    an edited scene is stale). Returns ``None`` when there is none.
+    """
+    root = RESULTS_ROOT if root is None else Path(root)
+    if not root.is_dir():
+        return None
+    want = scene_hash(scene.raw)
+    found = []
+    for path in root.rglob("identify.json"):
+        try:
+            doc = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if (
+            doc.get("scene") == scene.name
+            and doc.get("model") == model
+            and tuple(doc.get("fit", ())) == tuple(names)
+            and doc.get("provenance", {}).get("scene") == want
+        ):
+            found.append((path.stat().st_mtime, doc))
+    if not found:
+        return None
+    mtime, doc = max(found, key=lambda f: f[0])
+    day = _dt.datetime.fromtimestamp(mtime, tz=_dt.UTC).strftime("%Y-%m-%d")
+    return doc, day
+
+
+def _objective(scene: Any, model: str, names: tuple[str, ...], cache: FECache) -> Objective:
+    params = parameters_for(model, list(names), scene.name)
+    return Objective(scene=scene, model=model, params=params, cache=cache)
+
+
+def _flags(at_bound: dict, notes: list[str]) -> list[str]:
+    out = [f"{k} at bound" for k, v in at_bound.items() if v]
+    for note in notes:
+        if "not identifiable" in note:
+            out.append(f"{note.split()[0]} flat")
+        if "degenerate" in note:
+            out.append("degenerate")
+    return out
+
+
+def fit_model(scene: Any, model: str, names: tuple[str, ...], cache: FECache) -> Fit:
+    """The toolkit's identification of ``names`` (full-size result if one is on disk)."""
+    t0 = time.perf_counter()
+    scene = with_model(scene, model)
+    full = full_result(scene, model, names)
+    obj = _objective(scene, model, names, cache)
+    if full is not None:
+        doc, day = full
+        vals = tuple(float(doc["parameters"][n]) for n in names)
+        u, U = obj.field(vals, int(doc["level"]))
+        intervals = {n: tuple(doc["interval"][n]) for n in names}
+        return Fit(
+            scene.name,
+            model,
+            tuple(names),
+            dict(zip(names, vals, strict=True)),
+            float(doc["rms"]),
+            float(doc["rms_default"]),
+            intervals,
+            _flags(doc.get("at_bound", {}), list(doc.get("notes", []))),
+            "full",
+            int(doc["level"]),
+            u,
+            U,
+            date=day,
+            profile=[tuple(p) for p in doc.get("profiles", {}).get("length", [])],
+            seconds=time.perf_counter() - t0,
+            poisson_2d=doc.get("poisson_2d"),
+            points=obj.points,
+            u_discrete=obj.target,
+        )
+    ident = identify(scene, model, list(names), cache=cache, level=REDUCED_LEVEL)
+    vals = tuple(ident.parameters[n] for n in names)
+    u, U = obj.field(vals, REDUCED_LEVEL)
+    return Fit(
+        scene.name,
+        model,
+        tuple(names),
+        dict(ident.parameters),
+        ident.rms,
+        ident.rms_default,
+        {n: tuple(ident.interval[n]) for n in names},
+        _flags(ident.at_bound, ident.notes),
+        "reduced",
+        REDUCED_LEVEL,
+        u,
+        U,
+        profile=list(ident.profiles.get("length", [])),
+        seconds=time.perf_counter() - t0,
+        poisson_2d=ident.poisson_2d,
+        points=obj.points,
+        u_discrete=obj.target,
+    )
+
+
+def scan_length(
+    scene: Any, patch: float, lengths: tuple[float, ...], cache: FECache, held_from: str
+) -> Fit:
+    """Second gradient: rms / U over ``lengths`` at the held ``patch`` (full result if on disk).
+
+    The identified length is the scan's best; it is flagged at bound when that
+    is the first (smallest) or the last scanned length.
+    """
+    names = ("length", "patch")
+    scene = with_model(scene, "second_gradient")
+    if full_result(scene, "second_gradient", names) is not None:
+        return fit_model(scene, "second_gradient", names, cache)
+    t0 = time.perf_counter()
+    obj = _objective(scene, "second_gradient", names, cache)
+    ls = sorted(float(v) for v in lengths)
+    profile = [(v, obj.rms((v, patch), REDUCED_LEVEL)) for v in ls]
+    k = int(np.argmin([r for _, r in profile]))
+    best = ls[k]
+    u, U = obj.field((best, patch), REDUCED_LEVEL)
+    default = obj.rms(obj.defaults(), REDUCED_LEVEL)
+    flags = ["scan"] + (["length at bound"] if k in (0, len(ls) - 1) else [])
+    return Fit(
+        scene.name,
+        "second_gradient",
+        ("length",),
+        {"length": best, "patch": float(patch)},
+        profile[k][1],
+        default,
+        {"length": None},
+        flags,
+        "reduced",
+        REDUCED_LEVEL,
+        u,
+        U,
+        profile=profile,
+        seconds=time.perf_counter() - t0,
+        held={"patch": held_from},
+        points=obj.points,
+        u_discrete=obj.target,
+    )
