@@ -7,7 +7,9 @@ the lattice nodes decide the verdict (:func:`comparisons.report._rules.overlay_r
 
 from __future__ import annotations
 
-from ..figures import MODEL_LABELS, Panel, panels_figure
+import numpy as np
+
+from ..figures import MODEL_LABELS, ErrorMap, Panel, errormap_figure, panels_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._rules import SHAPE_RMS_OK, overlay_rule
 from ._shapes import fe_field, grid, lattice_kind, leader_positions, scale, shape_error_rows
@@ -36,6 +38,7 @@ def fig8_overlay(ctx: ReportContext) -> Section:
                 )
             )
     shape_rows, best = shape_error_rows(cf, cs, U, "fig8-fni and fig8-sni")
+    emap = errormap_figure(_error_maps(sf, cf, cs, U), ncols=3)
     rows.extend(shape_rows)
     rule = overlay_rule(best)
     fig = panels_figure(panels, ncols=2, share=True)
@@ -56,10 +59,17 @@ def fig8_overlay(ctx: ReportContext) -> Section:
         figures=[
             Figure(
                 fig,
-                "Discrete equilibria (dots and bonds) over the deformed FE meshes coloured by |u| "
-                "(left FNI on Cauchy, right SNI on second gradient), on common axes; leaders red.",
+                "Discrete equilibria (dots and bonds) over the FE displacement field drawn on the "
+                "deformed FE domain, coloured by |u| (one scale; the mesh edges are not drawn), "
+                "left FNI on Cauchy, right SNI on second gradient, on common axes; leaders red.",
                 gallery="overlay-fig8",
-            )
+            ),
+            Figure(
+                emap,
+                "Where the shapes differ: |u_D - u_C| / U at every lattice node (reference "
+                "positions), each lattice against each continuum at the scene's parameters, one "
+                "colour scale; leaders red. The identified continua follow in the next section.",
+            ),
         ],
         tables=[
             Table(
@@ -81,3 +91,29 @@ def fig8_overlay(ctx: ReportContext) -> Section:
             "SNI vs SG rms/U": best.get(("SNI", "second_gradient")),
         },
     )
+
+
+def _error_maps(scene, cf, cs, U: float) -> list[ErrorMap]:
+    """Both lattices against every model either comparison solved (same nodes and load)."""
+    owners = {name: cmp for cmp in (cf, cs) for name in cmp.u_models}
+    lead = leader_positions(scene, scene.model.x0())
+    maps = []
+    for kind, dcmp in (("FNI", cf), ("SNI", cs)):
+        for name in ("cauchy", "second_gradient", "homogenized"):
+            if name in owners:
+                m = ErrorMap.from_fields(
+                    f"{kind} vs {MODEL_LABELS[name]}",
+                    dcmp.points,
+                    dcmp.u_discrete,
+                    owners[name].u_models[name],
+                    U,
+                    lead,
+                )
+                m = ErrorMap(
+                    f"{m.title}\nrms/U {np.sqrt(np.mean(m.error**2)):.3g}",
+                    m.points,
+                    m.error,
+                    m.leaders,
+                )
+                maps.append(m)
+    return maps
