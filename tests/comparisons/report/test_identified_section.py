@@ -1,0 +1,177 @@
+"""The identification section: stencil limits, full-size results on disk, the tiny build."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from comparisons.engine import FECache
+from comparisons.figures import ERRORMAP_GID, figure_style
+from comparisons.identify import Objective, parameters_for
+from comparisons.provenance import scene_hash
+from comparisons.report import ReportConfig, ReportContext, registered_sections
+from comparisons.report import _identified_fits as F
+from comparisons.report._identified import stencil_numbers
+from comparisons.scenes import load_scene
+
+TITLE = "Identified continua"
+
+
+@pytest.mark.parametrize(
+    ("name", "l2", "axis", "diagonal"),
+    [
+        # FNI: S2 = 6, S4 = 6, S22 = 4 -> c1 = -1/6, c2 = 1/12
+        ("fig8-fni", -1 / 6 + 0.75 / 12, -1 / 6 + 1 / 12, -1 / 6 + 0.5 / 12),
+        # SNI (5 x 5 box): S2 = 50, S4 = 170, S22 = 100 -> c1 = -1/2, c2 = 13/60
+        ("fig8-sni", -0.5 + 0.75 * 13 / 60, -0.5 + 13 / 60, -0.5 + 0.5 * 13 / 60),
+        # w = [1, -0.1]: S2 = 1.6, S4 = -10.4, S22 = -5.6 -> c1 = 7/8, c2 = -1/3
+        ("fig8-sni-neg", 0.875 - 0.25, 0.875 - 1 / 3, 0.875 - 1 / 6),
+    ],
+)
+def test_stencil_numbers_are_the_continuum_limit_relative_to_the_laplacian(
+    name, l2, axis, diagonal
+) -> None:
+    n = stencil_numbers(load_scene(name).model.lattice)
+    assert n["l2"] == pytest.approx(l2)
+    assert n["l2_axis"] == pytest.approx(axis)
+    assert n["l2_diagonal"] == pytest.approx(diagonal)
+
+
+def _doc(scene, model="homogenized", fit=("patch",), patch=0.2, **kw) -> dict:
+    doc = {
+        "scene": scene.name,
+        "model": model,
+        "fit": list(fit),
+        "parameters": {"patch": patch},
+        "interval": {"patch": [patch - 0.01, patch + 0.01]},
+        "at_bound": {"patch": False},
+        "notes": [],
+        "rms": 0.0123,
+        "rms_default": 0.0456,
+        "level": 0,
+        "provenance": {"scene": scene_hash(scene.raw)},
+    }
+    doc.update(kw)
+    return doc
+
+
+def _write(path, doc, mtime=None) -> None:
+    path.mkdir(parents=True)
+    (path / "identify.json").write_text(json.dumps(doc))
+    if mtime is not None:
+        os.utime(path / "identify.json", (mtime, mtime))
+
+
+def test_full_result_is_the_newest_matching_document(tmp_path) -> None:
+    scene = load_scene("fig8-fni")
+    _write(tmp_path / "identify" / "old", _doc(scene, patch=0.1), mtime=1.0e9)
+    _write(tmp_path / "mine", _doc(scene, patch=0.3), mtime=1.7e9)
+    _write(tmp_path / "stale", _doc(scene, patch=0.9, provenance={"scene": "0" * 64}), 1.8e9)
+    _write(tmp_path / "other", _doc(scene, model="cauchy", patch=0.8), mtime=1.9e9)
+    doc, day = F.full_result(scene, "homogenized", ("patch",), root=tmp_path)
+    assert doc["parameters"]["patch"] == 0.3
+    assert day == "2023-11-14"
+    assert F.full_result(scene, "homogenized", ("offset",), root=tmp_path) is None
+    assert F.full_result(scene, "homogenized", ("patch",), root=tmp_path / "none") is None
+
+
+def test_a_full_result_on_disk_replaces_the_reduced_fit(tmp_path, monkeypatch) -> None:
+    scene = load_scene("fig8-fni")
+    monkeypatch.setattr(F, "RESULTS_ROOT", tmp_path)
+    cache = FECache(tmp_path / "cache")
+    _write(tmp_path / "identify" / "run", _doc(scene, patch=0.2))
+    fit = F.fit_model(scene, "homogenized", ("patch",), cache)
+    assert fit.source == "full" and fit.date is not None
+    assert fit.values == {"patch": 0.2} and fit.rms == 0.0123 and fit.rms_default == 0.0456
+    assert fit.interval["patch"] == pytest.approx((0.19, 0.21))
+    obj = Objective(scene, "homogenized", parameters_for("homogenized", ["patch"], "t"), cache)
+    u, U = obj.field((0.2,), 0)
+    np.testing.assert_allclose(fit.u, u)
+    assert fit.U == U
+    np.testing.assert_allclose(fit.node_error, np.linalg.norm(obj.target - u, axis=1) / U)
+
+
+def test_without_a_result_on_disk_the_fit_is_reduced(tmp_path, monkeypatch) -> None:
+    scene = load_scene("fig8-fni")
+    monkeypatch.setattr(F, "RESULTS_ROOT", tmp_path / "nothing")
+    fit = F.fit_model(scene, "homogenized", ("patch",), FECache(tmp_path / "cache"))
+    assert fit.source == "reduced" and fit.level == F.REDUCED_LEVEL and fit.date is None
+    # the identified patch beats the scene's (the measured reduced value: 0.053 a)
+    assert fit.rms < 0.1 * fit.rms_default
+    assert 0.0 < fit.values["patch"] < 0.5
+    rms = np.sqrt(np.mean(fit.node_error**2))
+    assert rms == pytest.approx(fit.rms, rel=1e-9)
+
+
+def test_with_model_adds_a_model_without_changing_the_rest() -> None:
+    scene = load_scene("fig5-static-sni")
+    out = F.with_model(scene, "homogenized")
+    assert out.continuum.models == (*scene.continuum.models, "homogenized")
+    assert out.continuum.patch == scene.continuum.patch and out.model is scene.model
+    assert F.with_model(out, "homogenized") is out
+
+
+@pytest.fixture(scope="module")
+def section(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("identified")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(F, "RESULTS_ROOT", tmp / "no-results")
+        ctx = ReportContext(ReportConfig(tiny=True, cache_dir=tmp / "cache", progress=False))
+        with figure_style():
+            for _, title, build in registered_sections():
+                if title.startswith(TITLE):
+                    return build(ctx)
+    raise AssertionError("the section is not registered")
+
+
+def test_section_is_registered_right_after_fig8() -> None:
+    orders = {title.split(":")[0]: order for order, title, _ in registered_sections()}
+    assert orders["Fig 8"] < orders[TITLE] < orders["Fig 9-12"]
+
+
+def _table(section, start):
+    return next(t for t in section.tables if t.title.startswith(start))
+
+
+def test_section_prints_no_missing_value_words(section) -> None:
+    words = [section.verdict_text, section.claim]
+    for t in section.tables:
+        words += [str(c) for row in t.rows for c in row] + [t.note, t.title]
+    text = " ".join(words)
+    for bad in ("None", "nan", "inf"):
+        assert bad not in text.split() and f" {bad}," not in text, bad
+
+
+def test_identified_rms_is_never_worse_than_the_scenes_for_toolkit_fits(section) -> None:
+    rows = _table(section, "Identified continuum").rows
+    fitted = [r for r in rows if "scan" not in r[3]]
+    assert fitted and all(r[5] <= r[4] + 1e-12 for r in fitted)
+    assert all(r[6].startswith("reduced") for r in rows)
+
+
+def test_verdict_text_carries_the_table_numbers(section) -> None:
+    from comparisons.report._context import fmt
+
+    close = _table(section, "Closest continuum").rows
+    for row in close:
+        assert f"{row[0]} is closest to {row[1]} (rms / U {fmt(row[2])}" in section.verdict_text
+    stencil = _table(section, "Continuum limit").rows
+    sni = next(r for r in stencil if r[0] == "SNI")
+    assert f"l^2 = {fmt(sni[4])} a^2" in section.verdict_text
+    # SNI's l^2 is negative: the text must say no real l matches, and the prediction column
+    # must agree with the measured profile
+    assert sni[4] < 0 and "no real l matches" in section.verdict_text
+    assert sni[8] in ("agrees", "disagrees")
+
+
+def test_error_maps_share_one_scale_and_the_overlay_shares_axes(section) -> None:
+    overlay, emap = section.figures
+    cols = [c for ax in emap.fig.axes for c in ax.collections if c.get_gid() == ERRORMAP_GID]
+    assert len(cols) >= 4 and len({c.get_clim() for c in cols}) == 1
+    axes = [ax for ax in overlay.fig.axes if ax.get_xlabel() == "x / a"]
+    assert len(axes) == 4
+    assert len({ax.get_xlim() for ax in axes}) == 1 and len({ax.get_ylim() for ax in axes}) == 1
+    assert "mesh edges not drawn" in overlay.caption
