@@ -30,7 +30,15 @@ from ._rules import (
     static_pull_rule,
     stencil_sign_rule,
 )
-from ._shapes import defects, fe_field, grid, leader_positions, leader_ranks
+from ._shapes import (
+    defects,
+    fe_field,
+    grid,
+    leader_positions,
+    leader_ranks,
+    scale,
+    shape_error_rows,
+)
 
 __all__ = ["identified_section", "stencil_numbers", "LATTICES"]
 
@@ -98,15 +106,20 @@ def _values(f: Fit) -> str:
     for name in (*f.fitted, *f.held):
         v = f.values.get(name)
         iv = f.interval.get(name)
-        s = f"{name} {fmt(v)}"
+        s = f"{name} {_small(v)}"
         if iv is not None:
-            s += f" [{fmt(iv[0])}, {fmt(iv[1])}]"
+            s += f" [{_small(iv[0])}, {_small(iv[1])}]"
         if name in f.held:
             s += " (held)"
         parts.append(s)
     if f.poisson_2d is not None:
         parts.append(f"2D ratio {fmt(f.poisson_2d)}")
     return "; ".join(parts)
+
+
+def _small(v: float | None) -> str:
+    """A fitted value; below 1e-6 a it is the bound 0 up to the optimiser's step."""
+    return "0" if v is not None and abs(v) < 1e-6 else fmt(v)
 
 
 def _source(f: Fit) -> str:
@@ -157,7 +170,9 @@ def identified_section(ctx: ReportContext) -> Section:
     d_id = {"cauchy": _vertex_defect(s5f, f5["FNI"]["cauchy"])}
     d_id["sg"] = _vertex_defect(s5s, f5["SNI"]["second_gradient"])
     pull_id = static_pull_rule(d_scene["fni"], d_scene["sni"], d_id["cauchy"], d_id["sg"])
-    rms_scene = {(k, m): f.rms_default for k in ("FNI", "SNI") for m, f in fits[k].items()}
+    # at the scene's parameters: the Fig 8 section's own comparison (its FE level and numbers)
+    cf, cs = ctx.compare(ctx.scene("fig8-fni")), ctx.compare(ctx.scene("fig8-sni"))
+    _, rms_scene = shape_error_rows(cf, cs, scale(cf, ctx.scene("fig8-fni")), "fig8")
     rms_id = {(k, m): f.rms for k in ("FNI", "SNI") for m, f in fits[k].items()}
     over_scene, over_id = overlay_rule(rms_scene), overlay_rule(rms_id)
 
@@ -229,8 +244,8 @@ def identified_section(ctx: ReportContext) -> Section:
     claim_rows = [
         [
             "Fig 4/5 (b): FNI and Cauchy lose convexity near the vertex, SNI and SG much less",
-            pull_cell(d_scene, pull_scene) + f" -> {_word(pull_scene)}",
-            pull_cell(d_id, pull_id) + f" -> {_word(pull_id)}",
+            pull_cell(d_scene, pull_scene) + f"; overall {_word(pull_scene)}",
+            pull_cell(d_id, pull_id) + f"; overall {_word(pull_id)}",
         ],
         [
             f"Fig 8: FNI vs Cauchy and SNI vs SG both rms / U < {SHAPE_RMS_OK:g}",
@@ -366,7 +381,7 @@ def _gradient_text(fits, helps, sign, stencil) -> str:
     for kind, h in helps.items():
         f = fits[kind]["second_gradient"]
         n, s = stencil[kind], sign[kind]
-        where = f"at patch {fmt(f.values.get('patch'))} a"
+        where = f"at patch {_small(f.values.get('patch'))} a"
         verb = "helps" if h.holds else "does not help"
         parts.append(
             f"Mindlin's gradient term {verb} {kind}: over l = {fmt(f.profile[0][0])} .. "
