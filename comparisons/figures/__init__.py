@@ -8,7 +8,7 @@ from ._data import (
     Series,
     ZoomPanel,
 )
-from ._errormap import ERRORMAP_GID, ErrorMap, errormap_figure
+from ._errormap import ERRORMAP_GID, ErrorMap, errormap_figure, length_profile_figure
 from ._fields import (
     draw_field,
 )
@@ -82,6 +82,7 @@ __all__ = [
     "ErrorMap",
     "errormap_figure",
     "ERRORMAP_GID",
+    "length_profile_figure",
     "broken_ranks",
     "draw_cracked_lattice",
     "broken_lattice_figure",

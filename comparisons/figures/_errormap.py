@@ -1,4 +1,5 @@
-"""Error maps: ``|u_D - u_C| / U`` at every lattice node, one panel per model (Fig 8).
+"""Error maps: ``|u_D - u_C| / U`` at every lattice node, one panel per model (Fig 8);
+and the profile of rms / U over the gradient length.
 
 Each node is drawn at its reference position as a square coloured by the
 length of the difference between the lattice's and the continuum's
@@ -18,7 +19,7 @@ from ._grid import PlotError, finish_axes, grid_layout, new_figure
 from ._lattice import draw_leaders
 from ._style import FIELD_CMAP
 
-__all__ = ["ErrorMap", "errormap_figure", "ERRORMAP_GID"]
+__all__ = ["ErrorMap", "errormap_figure", "ERRORMAP_GID", "length_profile_figure"]
 
 #: ``gid`` of the coloured node markers (tests find the drawn errors by it).
 ERRORMAP_GID = "errormap-nodes"
@@ -126,3 +127,28 @@ def _marker_area(ax, n: int) -> float:
     side = max(int(round(np.sqrt(n))), 1)
     width_pt = ax.get_position().width * ax.figure.get_figwidth() * 72.0
     return float(max((0.8 * width_pt / side) ** 2, 4.0))
+
+
+def length_profile_figure(profiles, *, title: str = "rms / U over the gradient length"):
+    """rms / U against the gradient length ``l`` (log axis), one line per lattice.
+
+    ``profiles`` maps a label to ``[(l, rms), ...]``; each line's smallest ``l``
+    (the Cauchy limit) is drawn as an open circle, its best point filled.
+    """
+    if not profiles:
+        raise PlotError("length_profile_figure needs at least one profile")
+    fig = new_figure((4.6, 3.0))
+    ax = fig.add_subplot(1, 1, 1)
+    for k, (label, pts) in enumerate(profiles.items()):
+        xs, ys = np.asarray(sorted(pts), dtype=float).reshape(-1, 2).T
+        color = f"C{k % 10}"
+        ax.plot(xs, ys, "-", color=color, lw=1.2, label=label)
+        ax.plot(xs[:1], ys[:1], "o", mfc="none", color=color, ms=6)
+        j = int(np.argmin(ys))
+        ax.plot(xs[j], ys[j], "o", color=color, ms=4)
+    ax.set_xscale("log")
+    ax.set_xlabel("gradient length l / a")
+    ax.set_ylabel("rms / U")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    return fig

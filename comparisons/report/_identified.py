@@ -17,7 +17,15 @@ from typing import Any
 import numpy as np
 
 from ..engine import FECache
-from ..figures import MODEL_LABELS, ErrorMap, FEField, Panel, errormap_figure, panels_figure
+from ..figures import (
+    MODEL_LABELS,
+    ErrorMap,
+    FEField,
+    Panel,
+    errormap_figure,
+    length_profile_figure,
+    panels_figure,
+)
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._identified_fits import LENGTHS, REDUCED_LEVEL, TINY_LENGTHS, Fit, fit_model, scan_length
 from ._identified_fits import identify_command as command
@@ -445,6 +453,13 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
             )
         )
     overlay = panels_figure(panels, ncols=2, share=True)
+    prof = {
+        f"{kind} (patch {_small(per['second_gradient'].values.get('patch'))} a)": per[
+            "second_gradient"
+        ].profile
+        for kind, per in fits.items()
+        if "second_gradient" in per and len(per["second_gradient"].profile) > 1
+    }
     return [
         Figure(
             overlay,
@@ -460,4 +475,14 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
             "|u_D - u_C| / U at every lattice node for each lattice and continuum at the "
             "identified parameters, one colour scale; leaders red.",
         ),
-    ]
+    ] + (
+        [
+            Figure(
+                length_profile_figure(prof),
+                "Second gradient: rms / U over the gradient length l at the patch given per "
+                "lattice (open circle: the smallest l, the Cauchy limit; dot: the best l).",
+            )
+        ]
+        if prof
+        else []
+    )

@@ -79,3 +79,17 @@ def test_bad_inputs_are_refused() -> None:
         ErrorMap.from_fields("x", pts, np.zeros((9, 2)), np.zeros((8, 2)), 1.0)
     with pytest.raises(PlotError, match="at least one"):
         errormap_figure([])
+
+
+def test_length_profile_lines_are_the_profiles_sorted_by_length() -> None:
+    from comparisons.figures import length_profile_figure
+
+    with figure_style():
+        fig = length_profile_figure({"SNI": [(1.0, 0.17), (0.01, 0.04), (0.3, 0.07)]})
+    ax = fig.axes[0]
+    line = next(ln for ln in ax.get_lines() if ln.get_label() == "SNI")
+    np.testing.assert_allclose(line.get_xdata(), [0.01, 0.3, 1.0])
+    np.testing.assert_allclose(line.get_ydata(), [0.04, 0.07, 0.17])
+    assert ax.get_xscale() == "log"
+    with pytest.raises(PlotError, match="at least one"):
+        length_profile_figure({})

@@ -168,10 +168,19 @@ def test_verdict_text_carries_the_table_numbers(section) -> None:
 
 
 def test_error_maps_share_one_scale_and_the_overlay_shares_axes(section) -> None:
-    overlay, emap = section.figures
+    overlay, emap = section.figures[:2]
     cols = [c for ax in emap.fig.axes for c in ax.collections if c.get_gid() == ERRORMAP_GID]
     assert len(cols) >= 4 and len({c.get_clim() for c in cols}) == 1
     axes = [ax for ax in overlay.fig.axes if ax.get_xlabel() == "x / a"]
     assert len(axes) == 4
     assert len({ax.get_xlim() for ax in axes}) == 1 and len({ax.get_ylim() for ax in axes}) == 1
     assert "mesh edges not drawn" in overlay.caption
+
+
+def test_length_profile_figure_draws_the_sni_scan(section) -> None:
+    prof = section.figures[2].fig.axes[0]
+    lines = [ln for ln in prof.get_lines() if ln.get_linestyle() == "-"]
+    assert any(ln.get_label().startswith("SNI") for ln in lines)
+    sni = next(ln for ln in lines if ln.get_label().startswith("SNI"))
+    # the scanned lengths of the tiny report, the first the Cauchy limit
+    np.testing.assert_allclose(sni.get_xdata(), sorted(F.TINY_LENGTHS))
