@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import FECache
+from ..engine import FECache, Store
 from ..figures import (
     MODEL_LABELS,
     ErrorMap,
@@ -92,19 +92,25 @@ def _plan(ctx: ReportContext) -> dict[str, Any]:
     }
 
 
-def _fits(ctx: ReportContext, scene: Any, plan: dict, cache: FECache, *, sg: bool, cauchy: bool):
+def _fits(ctx: ReportContext, scene: Any, plan: dict, caches: tuple, *, sg: bool, cauchy: bool):
     """``{model: Fit}`` of one scene: homogenized patch, Cauchy, second-gradient scan."""
+    cache, store = caches
     out: dict[str, Fit] = {}
     if sg or "homogenized" in scene.continuum.models:
         ctx.status(f"{scene.name}: identifying the homogenized patch")
-        out["homogenized"] = fit_model(scene, "homogenized", ("patch",), cache)
+        out["homogenized"] = fit_model(scene, "homogenized", ("patch",), cache, store)
     if cauchy:
         ctx.status(f"{scene.name}: identifying Cauchy {', '.join(plan['cauchy'])}")
-        out["cauchy"] = fit_model(scene, "cauchy", plan["cauchy"], cache)
+        out["cauchy"] = fit_model(scene, "cauchy", plan["cauchy"], cache, store)
     if sg:
         ctx.status(f"{scene.name}: second gradient over l")
         out["second_gradient"] = scan_length(
-            scene, out["homogenized"].values["patch"], plan["lengths"], cache, "the homogenized fit"
+            scene,
+            out["homogenized"].values["patch"],
+            plan["lengths"],
+            cache,
+            "the homogenized fit",
+            store,
         )
     return out
 
@@ -155,15 +161,16 @@ def identified_section(ctx: ReportContext) -> Section:
     t_start = time.perf_counter()
     plan = _plan(ctx)
     cache = FECache(ctx.cache_dir, enabled=ctx.config.use_cache)
+    store = Store("identified", ctx.cache_dir, enabled=ctx.config.use_cache)
     fits: dict[str, dict[str, Fit]] = {}
     for kind in plan["lattices"]:
         scene = ctx.scene(LATTICES[kind][0])
         sg = kind != "FNI" or plan["sg_for_fni"]
-        fits[kind] = _fits(ctx, scene, plan, cache, sg=sg, cauchy=True)
+        fits[kind] = _fits(ctx, scene, plan, (cache, store), sg=sg, cauchy=True)
     s5f, s5s = ctx.scene("fig5-static-fni"), ctx.scene("fig5-static-sni")
     f5 = {
-        "FNI": _fits(ctx, s5f, plan, cache, sg=False, cauchy=True),
-        "SNI": _fits(ctx, s5s, plan, cache, sg=True, cauchy=False),
+        "FNI": _fits(ctx, s5f, plan, (cache, store), sg=False, cauchy=True),
+        "SNI": _fits(ctx, s5s, plan, (cache, store), sg=True, cauchy=False),
     }
 
     # -- the claims, at the scene's parameters and at the identified ones

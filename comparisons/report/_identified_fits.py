@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import FECache
+from ..engine import FECache, Store, content_key
 from ..identify import Objective, identify, parameters_for
-from ..provenance import scene_hash
+from ..provenance import scene_hash, source_hash
 
 __all__ = [
     "REDUCED_LEVEL",
@@ -173,37 +173,50 @@ def _flags(at_bound: dict, notes: list[str]) -> list[str]:
     return out
 
 
-def fit_model(scene: Any, model: str, names: tuple[str, ...], cache: FECache) -> Fit:
-    """The toolkit's identification of ``names`` (full-size result if one is on disk)."""
+def fit_model(
+    scene: Any, model: str, names: tuple[str, ...], cache: FECache, store: Store | None = None
+) -> Fit:
+    """The toolkit's identification of ``names`` (full-size result if one is on disk).
+
+    A reduced fit is kept in ``store`` (keyed by the scene, the model, the names,
+    the mesh level and the code), so a warm report re-fits nothing.
+    """
     t0 = time.perf_counter()
     scene = with_model(scene, model)
     full = full_result(scene, model, names)
+    if full is None:
+        key = _key("fit", scene, model=model, names=list(names))
+        return _stored(store, key, lambda: _reduced_fit(scene, model, names, cache))
     obj = _objective(scene, model, names, cache)
-    if full is not None:
-        doc, day = full
-        vals = tuple(float(doc["parameters"][n]) for n in names)
-        u, U = obj.field(vals, int(doc["level"]))
-        intervals = {n: tuple(doc["interval"][n]) for n in names}
-        return Fit(
-            scene.name,
-            model,
-            tuple(names),
-            dict(zip(names, vals, strict=True)),
-            float(doc["rms"]),
-            float(doc["rms_default"]),
-            intervals,
-            _flags(doc.get("at_bound", {}), list(doc.get("notes", []))),
-            "full",
-            int(doc["level"]),
-            u,
-            U,
-            date=day,
-            profile=[tuple(p) for p in doc.get("profiles", {}).get("length", [])],
-            seconds=time.perf_counter() - t0,
-            poisson_2d=doc.get("poisson_2d"),
-            points=obj.points,
-            u_discrete=obj.target,
-        )
+    doc, day = full
+    vals = tuple(float(doc["parameters"][n]) for n in names)
+    u, U = obj.field(vals, int(doc["level"]))
+    intervals = {n: tuple(doc["interval"][n]) for n in names}
+    return Fit(
+        scene.name,
+        model,
+        tuple(names),
+        dict(zip(names, vals, strict=True)),
+        float(doc["rms"]),
+        float(doc["rms_default"]),
+        intervals,
+        _flags(doc.get("at_bound", {}), list(doc.get("notes", []))),
+        "full",
+        int(doc["level"]),
+        u,
+        U,
+        date=day,
+        profile=[tuple(p) for p in doc.get("profiles", {}).get("length", [])],
+        seconds=time.perf_counter() - t0,
+        poisson_2d=doc.get("poisson_2d"),
+        points=obj.points,
+        u_discrete=obj.target,
+    )
+
+
+def _reduced_fit(scene: Any, model: str, names: tuple[str, ...], cache: FECache) -> Fit:
+    t0 = time.perf_counter()
+    obj = _objective(scene, model, names, cache)
     ident = identify(scene, model, list(names), cache=cache, level=REDUCED_LEVEL)
     vals = tuple(ident.parameters[n] for n in names)
     u, U = obj.field(vals, REDUCED_LEVEL)
@@ -229,7 +242,12 @@ def fit_model(scene: Any, model: str, names: tuple[str, ...], cache: FECache) ->
 
 
 def scan_length(
-    scene: Any, patch: float, lengths: tuple[float, ...], cache: FECache, held_from: str
+    scene: Any,
+    patch: float,
+    lengths: tuple[float, ...],
+    cache: FECache,
+    held_from: str,
+    store: Store | None = None,
 ) -> Fit:
     """Second gradient: rms / U over ``lengths`` at the held ``patch`` (full result if on disk).
 
@@ -240,6 +258,16 @@ def scan_length(
     scene = with_model(scene, "second_gradient")
     if full_result(scene, "second_gradient", names) is not None:
         return fit_model(scene, "second_gradient", names, cache)
+    key = _key("scan", scene, patch=float(patch), lengths=[float(v) for v in lengths])
+    return _stored(
+        store, key, lambda: _reduced_scan(scene, float(patch), lengths, cache, held_from)
+    )
+
+
+def _reduced_scan(
+    scene: Any, patch: float, lengths: tuple[float, ...], cache: FECache, held_from: str
+) -> Fit:
+    names = ("length", "patch")
     t0 = time.perf_counter()
     obj = _objective(scene, "second_gradient", names, cache)
     ls = sorted(float(v) for v in lengths)
@@ -267,4 +295,88 @@ def scan_length(
         held={"patch": held_from},
         points=obj.points,
         u_discrete=obj.target,
+    )
+
+
+# ------------------------------------------------------------ result store
+
+_ARRAYS = ("u", "points", "u_discrete")
+
+
+def _key(kind: str, scene: Any, **parts: Any) -> str:
+    """Store key of a reduced result: what it was computed from, and every code it ran."""
+    return content_key(
+        "continuum",
+        kind=kind,
+        scene=scene_hash(scene.raw),
+        models=list(scene.continuum.models),
+        level=REDUCED_LEVEL,
+        discrete=source_hash("discrete"),
+        comparisons=source_hash("comparisons"),
+        **parts,
+    )
+
+
+def _stored(store: Store | None, key: str, compute) -> Fit:
+    """The stored :class:`Fit` under ``key``, else ``compute()`` stored there."""
+    if store is not None:
+        got = store.get(key, check=_check)
+        if got is not None:
+            arrays, meta = got
+            return _from_meta(arrays, meta)
+    fit = compute()
+    if store is not None:
+        arrays = {name: np.asarray(getattr(fit, name), dtype=float) for name in _ARRAYS}
+        store.put(key, arrays, _meta(fit))
+    return fit
+
+
+def _meta(f: Fit) -> dict:
+    return {
+        "scene": f.scene,
+        "model": f.model,
+        "fitted": list(f.fitted),
+        "values": {k: float(v) for k, v in f.values.items()},
+        "rms": float(f.rms),
+        "rms_default": float(f.rms_default),
+        "interval": {
+            k: None if v is None else [float(x) for x in v] for k, v in f.interval.items()
+        },
+        "flags": list(f.flags),
+        "source": f.source,
+        "level": int(f.level),
+        "U": float(f.U),
+        "profile": [[float(a), float(b)] for a, b in f.profile],
+        "seconds": float(f.seconds),
+        "poisson_2d": None if f.poisson_2d is None else float(f.poisson_2d),
+        "held": dict(f.held),
+    }
+
+
+def _check(arrays: dict, meta: dict) -> None:
+    shapes = {name: arrays[name].shape for name in _ARRAYS}
+    if len(set(shapes.values())) != 1 or shapes["u"][-1:] != (2,):
+        raise ValueError(f"inconsistent stored fit arrays {shapes}")
+
+
+def _from_meta(arrays: dict, meta: dict) -> Fit:
+    return Fit(
+        meta["scene"],
+        meta["model"],
+        tuple(meta["fitted"]),
+        dict(meta["values"]),
+        float(meta["rms"]),
+        float(meta["rms_default"]),
+        {k: None if v is None else tuple(v) for k, v in meta["interval"].items()},
+        list(meta["flags"]),
+        meta["source"],
+        int(meta["level"]),
+        arrays["u"],
+        float(meta["U"]),
+        profile=[tuple(p) for p in meta["profile"]],
+        seconds=float(meta["seconds"]),
+        poisson_2d=meta["poisson_2d"],
+        held=dict(meta["held"]),
+        points=arrays["points"],
+        u_discrete=arrays["u_discrete"],
     )

@@ -184,3 +184,27 @@ def test_length_profile_figure_draws_the_sni_scan(section) -> None:
     sni = next(ln for ln in lines if ln.get_label().startswith("SNI"))
     # the scanned lengths of the tiny report, the first the Cauchy limit
     np.testing.assert_allclose(sni.get_xdata(), sorted(F.TINY_LENGTHS))
+
+
+def test_a_reduced_fit_is_stored_and_read_back_without_refitting(tmp_path, monkeypatch) -> None:
+    from comparisons.engine import Store
+
+    scene = load_scene("fig8-fni")
+    monkeypatch.setattr(F, "RESULTS_ROOT", tmp_path / "nothing")
+    cache, store = FECache(tmp_path / "cache"), Store("identified", tmp_path / "cache")
+    first = F.fit_model(scene, "homogenized", ("patch",), cache, store)
+    assert store.misses == 1 and len(list((tmp_path / "cache" / "identified").iterdir())) == 1
+
+    def refit(*args, **kw):
+        raise AssertionError("a stored fit was recomputed")
+
+    monkeypatch.setattr(F, "identify", refit)
+    again = F.fit_model(scene, "homogenized", ("patch",), cache, store)
+    assert store.hits == 1
+    assert again.values == first.values and again.rms == first.rms
+    assert again.interval == first.interval and again.flags == first.flags
+    np.testing.assert_array_equal(again.u, first.u)
+    np.testing.assert_array_equal(again.node_error, first.node_error)
+    # another model or scene is another entry: it is fitted, not read
+    with pytest.raises(AssertionError, match="recomputed"):
+        F.fit_model(scene, "cauchy", ("patch",), cache, store)
