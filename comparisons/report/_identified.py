@@ -271,6 +271,7 @@ def identified_section(ctx: ReportContext) -> Section:
 
     text = _verdict_text(pull_scene, pull_id, d_scene, d_id, over_scene, over_id)
     text += " " + _closest_text(closest) + " " + _gradient_text(fits, helps, sign, stencil)
+    text += _why_text(closest, helps, sign)
     figs = _figures(ctx, fits)
     reduced = (
         f"Reduced identification (the report's default, labelled 'reduced'): every FE solve on "
@@ -414,6 +415,27 @@ def _gradient_text(fits, helps, sign, stencil) -> str:
             + f"; prediction {'agrees' if s.holds else 'disagrees'} with the measurement."
         )
     return " ".join(parts)
+
+
+def _why_text(closest: dict, helps: dict, sign: dict) -> str:
+    """What the closest models and the stencil signs say together (only what the numbers show)."""
+    out = ""
+    if closest and all(v["closest"] == "homogenized" for v in closest.values()):
+        margins = [v["margin"] for v in closest.values()]
+        out += (
+            f" Every lattice is closest to the homogenized continuum (each displacement component "
+            f"harmonic, the lattice's own free edges), {fmt(min(margins))} to "
+            f"{fmt(max(margins))} x closer than the next model: the gap to Cauchy and Mindlin "
+            f"lies in the second-order part (coupled components, traction-free edges), which "
+            f"no gradient length changes."
+        )
+    against = [k for k, s in sign.items() if s["predicted"] and not helps[k].holds]
+    if against:
+        out += (
+            f" Where the stencil's l^2 is positive and the gradient term still does not help "
+            f"({', '.join(against)}), the fourth-order term is not what limits the fit."
+        )
+    return out
 
 
 def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure]:

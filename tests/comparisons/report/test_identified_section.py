@@ -208,3 +208,17 @@ def test_a_reduced_fit_is_stored_and_read_back_without_refitting(tmp_path, monke
     # another model or scene is another entry: it is fitted, not read
     with pytest.raises(AssertionError, match="recomputed"):
         F.fit_model(scene, "cauchy", ("patch",), cache, store)
+
+
+def test_why_text_says_only_what_the_rules_found() -> None:
+    from comparisons.report._identified import _why_text
+    from comparisons.report._rules import closest_rule, gradient_helps_rule, stencil_sign_rule
+
+    hom = {"FNI": closest_rule({"homogenized": 0.002, "cauchy": 0.03}, "cauchy")}
+    no = gradient_helps_rule([(0.01, 0.04), (1.0, 0.1)])
+    text = _why_text(hom, {"FNI": no}, {"FNI": stencil_sign_rule(0.6, no.holds)})
+    assert "Every lattice is closest to the homogenized continuum" in text and "15 to 15 x" in text
+    assert "(FNI), the fourth-order term is not what limits the fit" in text
+    cau = {"FNI": closest_rule({"homogenized": 0.05, "cauchy": 0.03}, "cauchy")}
+    yes = gradient_helps_rule([(0.01, 0.04), (1.0, 0.01)])
+    assert _why_text(cau, {"FNI": yes}, {"FNI": stencil_sign_rule(0.6, yes.holds)}) == ""
