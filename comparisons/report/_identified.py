@@ -29,8 +29,17 @@ from ..figures import (
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._identified_fits import LENGTHS, REDUCED_LEVEL, TINY_LENGTHS, Fit, fit_model, scan_length
 from ._identified_fits import identify_command as command
+from ._identified_text import (
+    closest_text,
+    gradient_text,
+    small,
+    source_cell,
+    values_cell,
+    verdict_text,
+    why_text,
+    word,
+)
 from ._rules import (
-    GRADIENT_GAIN,
     SHAPE_RMS_OK,
     closest_rule,
     gradient_helps_rule,
@@ -115,33 +124,6 @@ def _fits(ctx: ReportContext, scene: Any, plan: dict, caches: tuple, *, sg: bool
     return out
 
 
-def _values(f: Fit) -> str:
-    parts = []
-    for name in (*f.fitted, *f.held):
-        v = f.values.get(name)
-        iv = f.interval.get(name)
-        s = f"{name} {_small(v)}"
-        if iv is not None:
-            s += f" [{_small(iv[0])}, {_small(iv[1])}]"
-        if name in f.held:
-            s += " (held)"
-        parts.append(s)
-    if f.poisson_2d is not None:
-        parts.append(f"2D ratio {fmt(f.poisson_2d)}")
-    return "; ".join(parts)
-
-
-def _small(v: float | None) -> str:
-    """A fitted value; below 1e-6 a it is the bound 0 up to the optimiser's step."""
-    return "0" if v is not None and abs(v) < 1e-6 else fmt(v)
-
-
-def _source(f: Fit) -> str:
-    if f.source == "full":
-        return f"full, {f.date}, FE level {f.level}"
-    return f"reduced, FE level {f.level}"
-
-
 def _vertex_defect(scene: Any, f: Fit | None, u: np.ndarray | None = None) -> float | None:
     if f is None and u is None:
         return None
@@ -150,10 +132,6 @@ def _vertex_defect(scene: Any, f: Fit | None, u: np.ndarray | None = None) -> fl
     x = pts + np.asarray(disp).reshape(pts.shape)
     vtx = x[leader_ranks(scene)[0]]
     return defects(x, vtx, scene.model.lattice.a)[0]
-
-
-def _word(v: Any) -> str:
-    return "holds" if v.holds else "fails"
 
 
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")
@@ -209,11 +187,11 @@ def identified_section(ctx: ReportContext) -> Section:
                 [
                     label,
                     MODEL_LABELS.get(m, m),
-                    _values(f),
+                    values_cell(f),
                     ", ".join(f.flags) or "none",
                     f.rms_default,
                     f.rms,
-                    _source(f),
+                    source_cell(f),
                 ]
             )
     close_rows = []
@@ -249,29 +227,29 @@ def identified_section(ctx: ReportContext) -> Section:
             ]
         )
     disc = pull_scene["discrete"]
-    lattices = f"lattices FNI {fmt(d_scene['fni'])} a vs SNI {fmt(d_scene['sni'])} a: {_word(disc)}"
+    lattices = f"lattices FNI {fmt(d_scene['fni'])} a vs SNI {fmt(d_scene['sni'])} a: {word(disc)}"
 
     def pull_cell(d: dict, v: Any) -> str:
         cont = v["continua"]
-        word = "not computed" if cont is None else _word(cont)
-        return f"Cauchy {fmt(d['cauchy'])} a vs SG {fmt(d['sg'])} a: {word}; with the {lattices}"
+        said = "not computed" if cont is None else word(cont)
+        return f"Cauchy {fmt(d['cauchy'])} a vs SG {fmt(d['sg'])} a: {said}; with the {lattices}"
 
     claim_rows = [
         [
             "Fig 4/5 (b): FNI and Cauchy lose convexity near the vertex, SNI and SG much less",
-            pull_cell(d_scene, pull_scene) + f"; overall {_word(pull_scene)}",
-            pull_cell(d_id, pull_id) + f"; overall {_word(pull_id)}",
+            pull_cell(d_scene, pull_scene) + f"; overall {word(pull_scene)}",
+            pull_cell(d_id, pull_id) + f"; overall {word(pull_id)}",
         ],
         [
             f"Fig 8: FNI vs Cauchy and SNI vs SG both rms / U < {SHAPE_RMS_OK:g}",
-            f"{fmt(over_scene['fni'])}, {fmt(over_scene['sni'])}: {_word(over_scene)}",
-            f"{fmt(over_id['fni'])}, {fmt(over_id['sni'])}: {_word(over_id)}",
+            f"{fmt(over_scene['fni'])}, {fmt(over_scene['sni'])}: {word(over_scene)}",
+            f"{fmt(over_id['fni'])}, {fmt(over_id['sni'])}: {word(over_id)}",
         ],
     ]
 
-    text = _verdict_text(pull_scene, pull_id, d_scene, d_id, over_scene, over_id)
-    text += " " + _closest_text(closest) + " " + _gradient_text(fits, helps, sign, stencil)
-    text += _why_text(closest, helps, sign)
+    text = verdict_text(pull_scene, pull_id, d_scene, d_id, over_scene, over_id)
+    text += " " + closest_text(closest) + " " + gradient_text(fits, helps, sign, stencil)
+    text += why_text(closest, helps, sign)
     figs = _figures(ctx, fits)
     reduced = (
         f"Reduced identification (the report's default, labelled 'reduced'): every FE solve on "
@@ -363,81 +341,6 @@ def identified_section(ctx: ReportContext) -> Section:
     )
 
 
-def _verdict_text(pull_scene, pull_id, d_scene, d_id, over_scene, over_id) -> str:
-    return (
-        f"Rule: the Fig 4/5 (b) and Fig 8 rules of those sections, applied to the identified "
-        f"continua, and Mindlin's term helps SNI (some l lowers rms / U by at least "
-        f"{100 * GRADIENT_GAIN:g} % below its Cauchy limit l -> 0). Fig 4/5 (b): Cauchy "
-        f"{fmt(d_scene['cauchy'])} a vs second gradient {fmt(d_scene['sg'])} a at the scene's "
-        f"parameters ({_word(pull_scene)}), {fmt(d_id['cauchy'])} a vs {fmt(d_id['sg'])} a at the "
-        f"identified ones ({_word(pull_id)}). Fig 8: FNI vs Cauchy rms / U "
-        f"{fmt(over_scene['fni'])} -> {fmt(over_id['fni'])}, SNI vs second gradient "
-        f"{fmt(over_scene['sni'])} -> {fmt(over_id['sni'])} ({_word(over_scene)} -> "
-        f"{_word(over_id)})."
-    )
-
-
-def _closest_text(closest: dict) -> str:
-    parts = []
-    for kind, v in closest.items():
-        runner = v["runner_up"]
-        tail = (
-            f", {fmt(v['margin'])} x closer than {MODEL_LABELS.get(runner, runner)}"
-            if runner is not None
-            else ""
-        )
-        parts.append(
-            f"{kind} is closest to {MODEL_LABELS[v['closest']]} (rms / U {fmt(v['best'])}{tail})"
-        )
-    return "; ".join(parts) + "."
-
-
-def _gradient_text(fits, helps, sign, stencil) -> str:
-    parts = []
-    for kind, h in helps.items():
-        f = fits[kind]["second_gradient"]
-        n, s = stencil[kind], sign[kind]
-        where = f"at patch {_small(f.values.get('patch'))} a"
-        verb = "helps" if h.holds else "does not help"
-        parts.append(
-            f"Mindlin's gradient term {verb} {kind}: over l = {fmt(f.profile[0][0])} .. "
-            f"{fmt(f.profile[-1][0])} a {where} rms / U is smallest at l = "
-            f"{fmt(h['best_length'])} a ({fmt(h['best_rms'])}, {fmt(100 * h['gain'], 2)} % below "
-            f"l = {fmt(h['smallest'])} a); the stencil's fourth-order coefficient is "
-            f"l^2 = {fmt(n['l2'])} a^2 ({fmt(n['l2_diagonal'])} .. {fmt(n['l2_axis'])} over "
-            f"directions), "
-            + (
-                f"positive, an implied l = {fmt(s['length'])} a"
-                if s["sign"] > 0
-                else "negative: the lattice softens at short waves where Mindlin stiffens, "
-                "so no real l matches"
-            )
-            + f"; prediction {'agrees' if s.holds else 'disagrees'} with the measurement."
-        )
-    return " ".join(parts)
-
-
-def _why_text(closest: dict, helps: dict, sign: dict) -> str:
-    """What the closest models and the stencil signs say together (only what the numbers show)."""
-    out = ""
-    if closest and all(v["closest"] == "homogenized" for v in closest.values()):
-        margins = [v["margin"] for v in closest.values()]
-        out += (
-            f" Every lattice is closest to the homogenized continuum (each displacement component "
-            f"harmonic, the lattice's own free edges), {fmt(min(margins))} to "
-            f"{fmt(max(margins))} x closer than the next model: the gap to Cauchy and Mindlin "
-            f"lies in the second-order part (coupled components, traction-free edges), which "
-            f"no gradient length changes."
-        )
-    against = [k for k, s in sign.items() if s["predicted"] and not helps[k].holds]
-    if against:
-        out += (
-            f" Where the stencil's l^2 is positive and the gradient term still does not help "
-            f"({', '.join(against)}), the fourth-order term is not what limits the fit."
-        )
-    return out
-
-
 def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure]:
     maps = []
     for kind, per in fits.items():
@@ -483,7 +386,7 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
         )
     overlay = panels_figure(panels, ncols=2, share=True)
     prof = {
-        f"{kind} (patch {_small(per['second_gradient'].values.get('patch'))} a)": per[
+        f"{kind} (patch {small(per['second_gradient'].values.get('patch'))} a)": per[
             "second_gradient"
         ].profile
         for kind, per in fits.items()

@@ -211,7 +211,7 @@ def test_a_reduced_fit_is_stored_and_read_back_without_refitting(tmp_path, monke
 
 
 def test_why_text_says_only_what_the_rules_found() -> None:
-    from comparisons.report._identified import _why_text
+    from comparisons.report._identified_text import why_text as _why_text
     from comparisons.report._rules import closest_rule, gradient_helps_rule, stencil_sign_rule
 
     hom = {"FNI": closest_rule({"homogenized": 0.002, "cauchy": 0.03}, "cauchy")}
