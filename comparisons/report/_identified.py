@@ -185,7 +185,7 @@ def identified_section(ctx: ReportContext) -> Section:
         for m, f in per.items():
             id_rows.append(
                 [
-                    label,
+                    f"{label} ({f.scene})",
                     MODEL_LABELS.get(m, m),
                     values_cell(f),
                     ", ".join(f.flags) or "none",
@@ -257,9 +257,13 @@ def identified_section(ctx: ReportContext) -> Section:
         f"homogenized model patch with the toolkit's fit (grid, least squares, 1 % profile "
         f"intervals); the second gradient is scanned over l = "
         f"{', '.join(f'{v:g}' for v in plan['lengths'])} a at the homogenized fit's patch "
-        f"(no interval: a scan). A full-size result left under reports/ by e.g. "
-        f"'{command('fig8-sni', 'second_gradient', ('length', 'patch'))}' (or with --out "
-        f"reports/...) for the same scene replaces the reduced one, marked 'full' with its date."
+        f"(no interval: a scan; its rms at the scene's own parameters is not solved, the Fig 8 "
+        f"section gives it for the paper's pair). For any row, a full-size result left under "
+        f"reports/ by "
+        f"'centroid-fe identify SCENE --model MODEL --fit NAMES' (default output folder, or "
+        f"--out reports/...) with that row's scene, model and names (the second gradient: "
+        f"length,patch, e.g. '{command('fig8-sni', 'second_gradient', ('length', 'patch'))}') "
+        f"replaces the reduced one, marked 'full' with its date."
     )
     ctx.timings["identified section"] = time.perf_counter() - t_start
     return Section(

@@ -42,8 +42,9 @@ __all__ = [
 
 #: FE mesh level of every reduced identification (the coarsest).
 REDUCED_LEVEL = 0
-#: Gradient lengths (units of a) of the reduced second-gradient scan; the first is the Cauchy limit.
-LENGTHS = (0.01, 0.25, 0.6, 1.2)
+#: Gradient lengths (units of a) of the reduced second-gradient scan; the first is the Cauchy limit
+#: (three Argyris solves, about 4 s each on the coarsest mesh).
+LENGTHS = (0.01, 0.3, 1.0)
 #: The scan of the tiny (CI) report: the Cauchy limit and the scenes' own length.
 TINY_LENGTHS = (0.01, 1.0)
 #: Where ``centroid-fe identify`` writes by default; searched for full-size results.
@@ -61,8 +62,11 @@ class Fit:
         The parameters fitted (or scanned).
     values : dict
         Identified value of each fitted parameter (and the held ones of a scan).
-    rms, rms_default : float
-        rms / U at the identified values and at the scene's own values.
+    rms : float
+        rms / U at the identified values.
+    rms_default : float or None
+        rms / U at the scene's own values (None for a scan: not solved, to save an
+        Argyris solve).
     interval : dict
         The 1 % profile interval of each fitted parameter, ``None`` for a scan.
     flags : list of str
@@ -91,7 +95,7 @@ class Fit:
     fitted: tuple[str, ...]
     values: dict[str, float]
     rms: float
-    rms_default: float
+    rms_default: float | None
     interval: dict[str, tuple[float, float] | None]
     flags: list[str]
     source: str
@@ -275,7 +279,6 @@ def _reduced_scan(
     k = int(np.argmin([r for _, r in profile]))
     best = ls[k]
     u, U = obj.field((best, patch), REDUCED_LEVEL)
-    default = obj.rms(obj.defaults(), REDUCED_LEVEL)
     flags = ["scan"] + (["length at bound"] if k in (0, len(ls) - 1) else [])
     return Fit(
         scene.name,
@@ -283,7 +286,7 @@ def _reduced_scan(
         ("length",),
         {"length": best, "patch": float(patch)},
         profile[k][1],
-        default,
+        None,
         {"length": None},
         flags,
         "reduced",
@@ -338,7 +341,7 @@ def _meta(f: Fit) -> dict:
         "fitted": list(f.fitted),
         "values": {k: float(v) for k, v in f.values.items()},
         "rms": float(f.rms),
-        "rms_default": float(f.rms_default),
+        "rms_default": None if f.rms_default is None else float(f.rms_default),
         "interval": {
             k: None if v is None else [float(x) for x in v] for k, v in f.interval.items()
         },
@@ -366,7 +369,7 @@ def _from_meta(arrays: dict, meta: dict) -> Fit:
         tuple(meta["fitted"]),
         dict(meta["values"]),
         float(meta["rms"]),
-        float(meta["rms_default"]),
+        None if meta["rms_default"] is None else float(meta["rms_default"]),
         {k: None if v is None else tuple(v) for k, v in meta["interval"].items()},
         list(meta["flags"]),
         meta["source"],

@@ -137,9 +137,11 @@ def _table(section, start):
 
 
 def test_section_prints_no_missing_value_words(section) -> None:
+    from comparisons.report._context import fmt
+
     words = [section.verdict_text, section.claim]
-    for t in section.tables:
-        words += [str(c) for row in t.rows for c in row] + [t.note, t.title]
+    for t in section.tables:  # cells print as the report prints them
+        words += [fmt(c) for row in t.rows for c in row] + [t.note, t.title]
     text = " ".join(words)
     for bad in ("None", "nan", "inf"):
         assert bad not in text.split() and f" {bad}," not in text, bad
