@@ -115,16 +115,44 @@ def test_with_model_adds_a_model_without_changing_the_rest() -> None:
 
 
 @pytest.fixture(scope="module")
-def section(tmp_path_factory):
+def tiny_ctx(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("identified")
+    return tmp, ReportContext(ReportConfig(tiny=True, cache_dir=tmp / "cache", progress=False))
+
+
+def _build(ctx, start: str):
+    with figure_style():
+        for _, title, build in registered_sections():
+            if title.startswith(start):
+                return build(ctx)
+    raise AssertionError(f"no section {start!r}")
+
+
+@pytest.fixture(scope="module")
+def section(tiny_ctx):
+    tmp, ctx = tiny_ctx
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(F, "RESULTS_ROOT", tmp / "no-results")
-        ctx = ReportContext(ReportConfig(tiny=True, cache_dir=tmp / "cache", progress=False))
-        with figure_style():
-            for _, title, build in registered_sections():
-                if title.startswith(TITLE):
-                    return build(ctx)
-    raise AssertionError("the section is not registered")
+        return _build(ctx, TITLE)
+
+
+def test_fig8_error_maps_are_the_tables_errors(section, tiny_ctx) -> None:
+    """The Fig 8 section (same context: its comparisons are already made) maps every pair."""
+    sec = _build(tiny_ctx[1], "Fig 8")
+    emap = sec.figures[1]
+    rows = {r[0]: r[1] for r in sec.tables[0].rows}
+    drawn = [
+        (c, ax.get_title())
+        for ax in emap.fig.axes
+        for c in ax.collections
+        if c.get_gid() == ERRORMAP_GID
+    ]
+    assert len(drawn) == len(rows) == 6 and len({c.get_clim() for c, _ in drawn}) == 1
+    for col, title in drawn:
+        pair = title.split("\n")[0]
+        rms = float(np.sqrt(np.mean(np.asarray(col.get_array()) ** 2)))
+        assert rms == pytest.approx(rows[pair], rel=1e-9), pair
+    assert "mesh edges are not drawn" in sec.figures[0].caption
 
 
 def test_section_is_registered_right_after_fig8() -> None:
