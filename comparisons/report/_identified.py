@@ -221,8 +221,12 @@ def identified_section(ctx: ReportContext) -> Section:
                 fmt(sg_["length"]) if sg_ is not None and sg_["sign"] > 0 else "none (l^2 < 0)",
                 "—"
                 if h is None
-                else f"{'yes' if h.holds else 'no'}: best l {fmt(h['best_length'])},"
-                f" {fmt(100 * h['gain'], 2)} % below l = {fmt(h['smallest'])}",
+                else f"{'yes' if h.holds else 'no'}: best l {fmt(h['best_length'])}"
+                + (
+                    " (the smallest)"
+                    if h["best_length"] == h["smallest"]
+                    else f", {fmt(100 * h['gain'], 2)} % below l = {fmt(h['smallest'])}"
+                ),
                 "—" if sg_ is None else ("agrees" if sg_.holds else "disagrees"),
             ]
         )

@@ -88,11 +88,21 @@ def gradient_text(fits, helps, sign, stencil) -> str:
         n, s = stencil[kind], sign[kind]
         where = f"at patch {small(f.values.get('patch'))} a"
         verb = "helps" if h.holds else "does not help"
+        pts = sorted(f.profile)
+        if h["best_length"] == h["smallest"]:
+            found = (
+                f"rms / U is smallest at the smallest l, the Cauchy limit ({fmt(h['best_rms'])} "
+                f"at l = {fmt(h['smallest'])} a, {fmt(pts[-1][1])} at l = {fmt(pts[-1][0])} a)"
+            )
+        else:
+            found = (
+                f"rms / U is smallest at l = {fmt(h['best_length'])} a ({fmt(h['best_rms'])}, "
+                f"{fmt(100 * h['gain'], 2)} % below {fmt(h['rms_smallest'])} at l = "
+                f"{fmt(h['smallest'])} a)"
+            )
         parts.append(
-            f"Mindlin's gradient term {verb} {kind}: over l = {fmt(f.profile[0][0])} .. "
-            f"{fmt(f.profile[-1][0])} a {where} rms / U is smallest at l = "
-            f"{fmt(h['best_length'])} a ({fmt(h['best_rms'])}, {fmt(100 * h['gain'], 2)} % below "
-            f"l = {fmt(h['smallest'])} a); the stencil's fourth-order coefficient is "
+            f"Mindlin's gradient term {verb} {kind}: over l = {fmt(pts[0][0])} .. "
+            f"{fmt(pts[-1][0])} a {where} {found}; the stencil's fourth-order coefficient is "
             f"l^2 = {fmt(n['l2'])} a^2 ({fmt(n['l2_diagonal'])} .. {fmt(n['l2_axis'])} over "
             f"directions), "
             + (

@@ -252,3 +252,50 @@ def test_why_text_says_only_what_the_rules_found() -> None:
     cau = {"FNI": closest_rule({"homogenized": 0.05, "cauchy": 0.03}, "cauchy")}
     yes = gradient_helps_rule([(0.01, 0.04), (1.0, 0.01)])
     assert _why_text(cau, {"FNI": yes}, {"FNI": stencil_sign_rule(0.6, yes.holds)}) == ""
+
+
+def test_gradient_text_for_an_interior_and_a_boundary_optimum() -> None:
+    from comparisons.report._identified_text import gradient_text
+    from comparisons.report._rules import gradient_helps_rule, stencil_sign_rule
+
+    def fit(profile):
+        z = np.zeros((4, 2))
+        return F.Fit(
+            "s",
+            "second_gradient",
+            ("length",),
+            {"length": 0.3, "patch": 0.1},
+            0.02,
+            None,
+            {"length": None},
+            ["scan"],
+            "reduced",
+            0,
+            z,
+            1.0,
+            profile=profile,
+        )
+
+    inner = [(0.01, 0.04), (0.3, 0.02), (1.0, 0.05)]
+    h = gradient_helps_rule(inner)
+    text = gradient_text(
+        {"SNI neg": {"second_gradient": fit(inner)}},
+        {"SNI neg": h},
+        {"SNI neg": stencil_sign_rule(0.625, h.holds)},
+        {"SNI neg": {"l2": 0.625, "l2_diagonal": 0.708, "l2_axis": 0.542}},
+    )
+    assert "term helps SNI neg" in text and "smallest at l = 0.3 a (0.02, 50 % below 0.04" in text
+    assert "implied l = 0.791 a; prediction agrees" in text
+    edge = [(0.01, 0.04), (1.0, 0.1)]
+    h = gradient_helps_rule(edge)
+    text = gradient_text(
+        {"SNI": {"second_gradient": fit(edge)}},
+        {"SNI": h},
+        {"SNI": stencil_sign_rule(-0.34, h.holds)},
+        {"SNI": {"l2": -0.34, "l2_diagonal": -0.39, "l2_axis": -0.28}},
+    )
+    assert (
+        "does not help SNI" in text
+        and "the Cauchy limit (0.04 at l = 0.01 a, 0.1 at l = 1 a)" in text
+    )
+    assert "no real l matches; prediction agrees" in text
