@@ -8,6 +8,7 @@ from ._data import (
     Series,
     ZoomPanel,
 )
+from ._errormap import ERRORMAP_GID, ErrorMap, errormap_figure, length_profile_figure
 from ._fields import (
     draw_field,
 )
@@ -83,6 +84,10 @@ __all__ = [
     "ZoomPanel",
     "Series",
     "draw_field",
+    "ErrorMap",
+    "errormap_figure",
+    "ERRORMAP_GID",
+    "length_profile_figure",
     "broken_ranks",
     "draw_cracked_lattice",
     "broken_lattice_figure",
