@@ -48,7 +48,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         type=int,
         metavar="N",
         help="processes drawing the figures not in the cache (default: one per core; "
-        "1: draw them in the main process)",
+        "1: draw them in the main process and solve nothing ahead)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p

@@ -33,6 +33,7 @@ from ._context import (
     registered_sections,
 )
 from ._figcache import FigureRenderer
+from ._prefetch import Prefetcher
 from ._typst import FigureFile, document
 
 __all__ = ["ReportBuild", "build_report", "METRICS_CSV"]
@@ -92,13 +93,19 @@ def _progress(total: int, enabled: bool | None):
     return tqdm(total=total, desc="report", unit="section", file=sys.stderr, leave=False)
 
 
+def _selected(config: ReportConfig) -> list[tuple[float, str, Any]]:
+    """The registered sections the configuration asks for, in order."""
+    todo = registered_sections()
+    if config.only:
+        todo = [r for r in todo if any(s.lower() in r[1].lower() for s in config.only)]
+    return todo
+
+
 def _build_sections(
     ctx: ReportContext, on_figures: Callable[[list[Any]], None] | None = None
 ) -> list[Section]:
     """Every selected section, built in order; ``on_figures`` gets each one's figures."""
-    todo = registered_sections()
-    if ctx.config.only:
-        todo = [r for r in todo if any(s.lower() in r[1].lower() for s in ctx.config.only)]
+    todo = _selected(ctx.config)
     bar = _progress(len(todo), ctx.config.progress)
     if bar is not None:
         ctx._status = lambda msg: bar.set_postfix_str(msg[:50], refresh=True)
@@ -234,6 +241,7 @@ def build_report(
     renderer = FigureRenderer(
         root=config.cache_dir, use_cache=config.use_cache, workers=config.workers
     )
+    ctx.prefetch = Prefetcher.for_build(ctx, [t for _, t, _ in _selected(config)])
     try:
         with figure_style():
             sections = _build_sections(ctx, renderer.add)
@@ -248,6 +256,7 @@ def build_report(
             ctx.timings["typeset"] = time.perf_counter() - t1
     finally:
         renderer.close()
+        ctx.prefetch.close()
     write_outputs(out.parent, {out.name: bytes_writer(pdf), METRICS_CSV: bytes_writer(csv)})
     build = ReportBuild(
         path=out,

@@ -221,6 +221,8 @@ class ReportContext:
         self._scenes: dict[str, Any] = {}
         self._compare: dict[str, Any] = {}
         self.timings: dict[str, float] = {}
+        #: comparisons solved ahead in a helper process (see :mod:`._prefetch`), or None
+        self.prefetch: Any = None
 
     # -- scenes
     def scene(self, name: str) -> Any:
@@ -305,12 +307,16 @@ class ReportContext:
 
             self.status(f"{scene.name}: discrete equilibrium + FE models")
             t0 = time.perf_counter()
+            if self.prefetch is not None:
+                self.prefetch.wait(scene)
             kw: dict[str, Any] = {}
             if not self.config.use_cache:
                 kw["cache"] = False
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)
                 self._compare[scene.name] = _compare.compare_scene(scene, **kw)
+            if self.prefetch is not None:
+                self.prefetch.done(scene)
             self.timings[f"compare {scene.name}"] = time.perf_counter() - t0
         return self._compare[scene.name]
 
