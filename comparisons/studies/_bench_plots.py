@@ -75,6 +75,11 @@ def _plot_fe(fig, data: dict) -> None:
         ax.legend(fontsize=7)
 
 
+def _values(seq) -> np.ndarray:
+    """A list with ``None`` (a size whose solve failed) as floats with NaN (a gap)."""
+    return np.array([np.nan if v is None else v for v in seq], dtype=float)
+
+
 def _identified_rows(ident: dict):
     """``(colour index, r, label, rows)`` of every identified series, geometry by geometry."""
     for geometry, res in ident.items():
@@ -104,14 +109,14 @@ def _plot_lattice(fig, data: dict) -> None:
             drawn.add(r)
             rate = rows["rate_rms_fixed"]
             tail = f" (rate {rate:.2f})" if rate is not None else ""
-            ax.loglog(rows["L"], rows["rms_fixed"], "s--", color=f"C{j}", mfc="none",
+            ax.loglog(rows["L"], _values(rows["rms_fixed"]), "s--", color=f"C{j}", mfc="none",
                       label=f"r = {r}, fixed: patch 0.5{tail}")  # fmt: skip
         rate, finer = rows["rate_rms"], rows.get("rate_rms_finer")
         tail = f" (rate {rate:.2f}" if rate is not None else " ("
         tail += f", next level {finer:.2f})" if finer is not None else ")"
-        ax.loglog(rows["L"], rows["rms"], _MARKS.get(label, "x") + "-", color=f"C{j}",
+        ax.loglog(rows["L"], _values(rows["rms"]), _MARKS.get(label, "x") + "-", color=f"C{j}",
                   label=f"r = {r}, {label} identified{tail}")  # fmt: skip
-        ax.loglog(rows["L"], rows["rms_finer"], ":", color=f"C{j}", lw=0.8)
+        ax.loglog(rows["L"], _values(rows["rms_finer"]), ":", color=f"C{j}", lw=0.8)
     if ident:
         ax.plot([], [], "k:", lw=0.8, label="dotted: the same on the next FE level")
         ticks = sorted({L for *_, rows in _identified_rows(ident) for L in rows["L"]})

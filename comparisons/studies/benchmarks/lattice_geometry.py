@@ -228,10 +228,11 @@ def identified_geometry(
         ``at_bound``, ``rms``, ``rms_finer`` (on the next mesh level),
         ``rms_fixed``, ``max``, ``level``,
         ``estimate``, ``seconds``, the ``extrapolation`` of each parameter,
-        the identification ``notes`` and ``rate_rms`` / ``rate_rms_finer`` /
-        ``rate_rms_fixed``.
+        the identification ``notes``, ``errors`` (a carried size whose FE solve
+        failed: its values are ``None``, the rates leave it out) and
+        ``rate_rms`` / ``rate_rms_finer`` / ``rate_rms_fixed``.
     """
-    from comparisons.engine import FECache
+    from comparisons.engine import ComparisonError, FECache
     from comparisons.identify import fit
 
     if cache is True:
@@ -253,7 +254,7 @@ def identified_geometry(
             rows: dict = {
                 "identify_sizes": fitted, "L": [], "source": [], "rms": [], "rms_finer": [],
                 "rms_fixed": [], "max": [], "level": [], "estimate": [], "seconds": [],
-                "notes": {},
+                "notes": {}, "errors": {},
                 "parameters": {n: [] for n in names},
                 "interval": {n: [] for n in names},
                 "at_bound": {n: [] for n in names},
@@ -287,10 +288,13 @@ def identified_geometry(
                         for n in names
                     )  # fmt: skip
                     values = _clip(values, obj)
-                    if level is None:
-                        row = _evaluate(obj, values, tolerance)
-                    else:
-                        row = _evaluate(obj, values, None, start=level)
+                    try:
+                        row = _evaluate(obj, values, tolerance if level is None else None,
+                                        start=0 if level is None else level)  # fmt: skip
+                    except ComparisonError as e:  # e.g. an iterative solve that stalls
+                        rows["errors"][str(L)] = str(e)
+                        row = dict.fromkeys(("rms", "rms_finer", "max", "rms_fixed", "estimate"))
+                        row["level"] = None
                     for n in names:
                         rows["interval"][n].append(None)
                         rows["at_bound"][n].append(None)
@@ -300,8 +304,8 @@ def identified_geometry(
                 for n, v in zip(names, values, strict=True):
                     rows["parameters"][n].append(float(v))
                 for k in ("rms", "rms_finer", "max", "rms_fixed", "estimate"):
-                    rows[k].append(float(row[k]))
-                rows["level"].append(int(row["level"]))
+                    rows[k].append(None if row[k] is None else float(row[k]))
+                rows["level"].append(None if row["level"] is None else int(row["level"]))
                 rows["seconds"].append(time.perf_counter() - t0)
             idx = [i for i, s in enumerate(rows["source"]) if s == "identified"]
             rows["extrapolation"] = {}

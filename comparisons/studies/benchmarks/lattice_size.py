@@ -96,7 +96,7 @@ def evaluate_chunked(sol, points: np.ndarray, chunk: int = 2000) -> np.ndarray:
 
 
 def _rate(sizes, errors) -> float | None:
-    ok = [(s, e) for s, e in zip(sizes, errors, strict=True) if e > 0]
+    ok = [(s, e) for s, e in zip(sizes, errors, strict=True) if e is not None and e > 0]
     if len(ok) < 2:
         return None
     x = np.log([1.0 / s for s, _ in ok])

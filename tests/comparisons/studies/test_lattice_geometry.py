@@ -16,8 +16,12 @@ from discrete import equilibrium
 
 
 @pytest.fixture(scope="module")
-def toy(tmp_path_factory) -> dict:
-    cache = FECache(tmp_path_factory.mktemp("fe-cache"))
+def cache(tmp_path_factory) -> FECache:
+    return FECache(tmp_path_factory.mktemp("fe-cache"))
+
+
+@pytest.fixture(scope="module")
+def toy(cache) -> dict:
     return lg.identified_geometry(
         (6, 8, 10),
         (6, 8),
@@ -128,3 +132,22 @@ def test_block_geometry_is_one_square_per_corner_beyond_the_last_leader(tmp_path
     assert one[0].rms((0.1,), 0) == pytest.approx(one[1].rms((0.1,), 0), rel=1e-12)
     with pytest.raises(ValueError, match="geometry"):
         lg.corner_objective(8, 1, 1, ["patch"], geometry="cells", **kw)
+
+
+def test_a_failed_carried_size_is_recorded_and_left_out_of_the_rate(toy, cache, monkeypatch):
+    from comparisons.engine import ComparisonError
+
+    def stalls(*args, **kwargs):
+        raise ComparisonError("homogenized (mesh level 0): amg-cg solve did not converge")
+
+    monkeypatch.setattr(lg, "_evaluate", stalls)
+    kw = {"block": lambda L: 1, "u_rel": ls.U_REL, "fits": [("patch",)], "level": 0}
+    res = lg.identified_geometry((6, 8, 10), (6, 8), (1,), cache=cache, rate=ls._rate, **kw)
+    rows = res["orders"]["1"]["patch"]
+    assert "did not converge" in rows["errors"]["10"]
+    assert rows["rms"][2] is None and rows["level"][2] is None
+    assert rows["rms"][:2] == toy["orders"]["1"]["patch"]["rms"][:2]  # cached fits, unchanged
+    assert rows["rate_rms"] == pytest.approx(ls._rate([6, 8], rows["rms"][:2]))
+    lat = {"sizes": [6, 8, 10], "orders": {}, "identified": {"leaders": res}}
+    [(_, fig)] = bench_figures({"lattice": lat})  # the gap is drawn, not a crash
+    assert len(fig.axes) == 2
