@@ -10,6 +10,7 @@ were not run. Every number shown is one those commands measured.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -43,6 +44,7 @@ def _scalars(case: dict) -> str:
 
 def _bench_part(tables: list[Table], figures: list[Figure]) -> tuple[str, dict]:
     from ..studies._bench import BenchError, bench_figures, highlights, load_bench
+    from ..studies._bench_config import SECTIONS
 
     try:
         doc = load_bench(bench_dir())
@@ -64,12 +66,61 @@ def _bench_part(tables: list[Table], figures: list[Figure]) -> tuple[str, dict]:
         "lattice": "Lattice equilibrium vs the homogenized continuum as the lattice grows.",
         "claim": "Time for a shape: discrete model vs FE at the same shape accuracy.",
     }
+    lattice = _lattice_table(doc.get("lattice"))
+    if lattice is not None:
+        tables.append(lattice)
     for name, fig in bench_figures(doc):
         figures.append(Figure(fig, captions.get(name, name)))
     when = doc.get("created") or doc.get("date") or "unknown date"
-    return f"Benchmarks: {len(rows)} headline numbers from bench.json ({when}).", {
-        "bench rows": len(rows)
-    }
+    text = f"Benchmarks: {len(rows)} headline numbers from bench.json ({when})."
+    missing = [s for s in SECTIONS if not doc.get(s)]
+    if missing:
+        text += (
+            f" Not in this run: {', '.join(missing)} (`centroid-fe bench --out {bench_dir()}` "
+            "measures every section)."
+        )
+    return text, {"bench rows": len(rows)}
+
+
+def _number(value: Any, digits: int = 3) -> str:
+    """A measured value for a table cell; a missing one as a dash."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "—"
+    return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
+
+
+def _lattice_table(lat: dict | None) -> Table | None:
+    """The identified-geometry rows of the lattice benchmark, one row per size and fit."""
+    ident = (lat or {}).get("identified") or {}
+    rows = []
+    for geometry, res in ident.items():
+        for r, per_fit in res["orders"].items():
+            for key, fit in per_fit.items():
+                for i, L in enumerate(fit["L"]):
+                    values = ", ".join(
+                        f"{n} {_number(v[i], 3)}" for n, v in fit["parameters"].items()
+                    )
+                    rows.append([
+                        f"{geometry}, r = {r}, {key}", L, fit["source"][i], values,
+                        _number(fit["rms"][i]), _number(fit["rms_finer"][i]),
+                        _number(fit["rms_fixed"][i]), _number(fit["level"][i]),
+                    ])  # fmt: skip
+                rows.append([f"{geometry}, r = {r}, {key}", "rate", "", "",
+                             _number(fit["rate_rms"]), _number(fit.get("rate_rms_finer")),
+                             _number(fit["rate_rms_fixed"]), ""])  # fmt: skip
+    if not rows:
+        return None
+    return Table(
+        "Lattice size against error, identified geometry (centroid-fe bench --only lattice)",
+        ["geometry, fit", "L", "source", "identified (a)", "rms / U", "next level",
+         "fixed geometry", "FE level"],  # fmt: skip
+        rows,
+        note="rms / U of the lattice equilibrium against the homogenized continuum at the "
+        "identified geometry (fitted at the identified sizes, carried to the others by "
+        "v_inf + c / L), on the FE level shown and on the next one; the fixed geometry puts "
+        "the rigid edge on the cell faces. Rates are least-squares slopes of log rms "
+        "against log (1 / L).",
+    )
 
 
 def _stress_part(tables: list[Table]) -> tuple[str, bool | None, dict]:

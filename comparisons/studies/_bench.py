@@ -205,6 +205,9 @@ def _rendered_plots(doc: dict) -> dict[str, bytes]:
 def load_bench(path: str | Path) -> dict:
     """Read a ``bench.json`` (or the directory holding it) written by :func:`write_bench`.
 
+    A missing file's message names the command that writes it there:
+    ``centroid-fe bench --out`` that directory.
+
     Raises
     ------
     BenchError
@@ -213,7 +216,9 @@ def load_bench(path: str | Path) -> dict:
     from ..io import read_json_document
 
     p = Path(path)
-    hint = f"centroid-fe bench --out {p if p.is_dir() else p.parent}"
+    if not p.is_file() and p.suffix != ".json":  # a folder, whether or not it exists yet
+        p = p / BENCH_FILE
+    hint = f"centroid-fe bench --out {p.parent}"
     p, doc = read_json_document(p, BENCH_FILE, BenchError, "bench results", hint)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT or "sections" not in doc:
         raise BenchError(f"{p}: not a bench document of format {FORMAT}")

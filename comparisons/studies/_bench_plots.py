@@ -151,7 +151,6 @@ def _plot_lattice(fig, data: dict) -> None:
     ax.set_ylabel("value, in units of a")
     ax.set_title("identified geometry", fontsize=9)
     ax.legend(fontsize=5)
-    fig.subplots_adjust(wspace=0.3)
 
 
 def _plot_claim(fig, data: dict) -> None:

@@ -135,6 +135,10 @@ def test_write_and_load_round_trip(doc, tmp_path):
 def test_load_bench_refuses_other_files(tmp_path):
     with pytest.raises(BenchError, match="no bench results"):
         load_bench(tmp_path)
+    # a folder not made yet: the hint writes into that folder, not its parent
+    new = tmp_path / "reports" / "bench"
+    with pytest.raises(BenchError, match=f"run `centroid-fe bench --out {new}`"):
+        load_bench(new)
     (tmp_path / "bench.json").write_text(json.dumps({"format": 99}))
     with pytest.raises(BenchError, match="not a bench document"):
         load_bench(tmp_path)
