@@ -10,8 +10,13 @@ parameters in four steps:
    error estimate (max node difference to the next level, over ``U``) is at
    most the tolerance: the scene's ``tolerance``, tightened to ``0.1 rms`` of
    the grid's best when that is smaller, so FE error cannot decide the fit.
-3. **Local.** Bounded least squares (``scipy.optimize.least_squares``, trust
-   region reflective) on that fixed mesh from the grid's best point.
+3. **Local.** Bounded least squares (``scipy.optimize.least_squares``,
+   dogbox, which steps onto an active bound instead of creeping towards it,
+   forward-difference Jacobian) from the grid's best point, first on each
+   coarser mesh level in turn and then on the chosen one, each fit starting
+   from the coarser optimum: far from the optimum the cheap meshes do the
+   walking, the fine mesh only the last steps. If the optimum's own rms asks
+   for a finer mesh still, the fit is repeated there from that optimum.
 4. **Profiles.** For each fitted parameter, ``rms`` at values stepped away from
    the optimum on both sides, the other fitted parameters re-optimised at each
    value, until the profile exceeds ``1.01 rms`` or the bound is reached. The
@@ -49,6 +54,9 @@ MAX_LEVEL = 4
 PROFILE_STEPS = 6
 #: the coarsest mesh level
 MIN_LEVEL = 0
+#: forward-difference step of the local fit's Jacobian, relative to the value
+#: (at least a tenth of the parameter's range times this)
+DIFF_STEP = 1e-3
 
 
 @dataclass
@@ -117,12 +125,34 @@ def _local(obj: Objective, x0, bounds, level: int, free: list[int], fixed: dict[
     lo = np.array([bounds[i][0] for i in free])
     hi = np.array([bounds[i][1] for i in free])
     z0 = np.clip(np.array([x0[i] for i in free], dtype=float), lo, hi)
+    seen: dict[tuple[float, ...], np.ndarray] = {}
+
+    def residual(z):
+        key = tuple(float(v) for v in z)
+        if key not in seen:
+            seen[key] = obj.residual(tuple(full(z)), level)
+        return seen[key]
+
+    def jacobian(z):
+        # forward differences with a step relative to the value, but never below a
+        # fraction of the range (a value at a bound of 0 still gets a finite step),
+        # taken backwards where a forward step would leave the range
+        r0 = residual(z)
+        cols = []
+        for k in range(len(z)):
+            h = DIFF_STEP * max(abs(z[k]), 0.1 * (hi[k] - lo[k]))
+            h = -h if z[k] + h > hi[k] else h
+            zk = np.array(z, dtype=float)
+            zk[k] += h
+            cols.append((residual(zk) - r0) / h)
+        return np.stack(cols, axis=1)
+
     sol = least_squares(
-        lambda z: obj.residual(tuple(full(z)), level),
+        residual,
         z0,
+        jac=jacobian,
         bounds=(lo, hi),
-        method="trf",
-        diff_step=1e-3,
+        method="dogbox",  # lands on an active bound instead of approaching it geometrically
         x_scale=np.maximum(hi - lo, 1e-3) / 10.0,
         xtol=1e-4,
         ftol=1e-8,
@@ -131,6 +161,20 @@ def _local(obj: Objective, x0, bounds, level: int, free: list[int], fixed: dict[
     )
     x = full(sol.x)
     return tuple(float(v) for v in x), float(np.linalg.norm(sol.fun))
+
+
+def _polish(obj, start, fallback, bounds, level: int):
+    """Least squares over every parameter on ``level`` from ``start``, never worse than ``fallback``.
+
+    Returns ``(x, rms)``: the local optimum, or ``fallback`` (the grid's best)
+    when the local step from ``start`` ended above it.
+    """
+    best, rms = _local(obj, start, bounds, level, list(range(len(obj.params))), {})
+    for x in (start, fallback):
+        r = obj.rms(x, level)
+        if r < rms:
+            best, rms = tuple(float(v) for v in x), r
+    return best, rms
 
 
 def _profile(obj, best, rms, bounds, level, i):
@@ -142,7 +186,7 @@ def _profile(obj, best, rms, bounds, level, i):
     others = [j for j in range(len(best)) if j != i]
     for direction in (-1.0, 1.0):
         step = span / 40.0
-        x_prev = best
+        x_prev, x_back = best, None
         value = best[i]
         reached = False
         for _ in range(PROFILE_STEPS):
@@ -150,7 +194,9 @@ def _profile(obj, best, rms, bounds, level, i):
             if value <= lo_b or value >= hi_b:
                 value = lo_b if direction < 0 else hi_b
             if others:
-                x, r = _local(obj, x_prev, bounds, level, others, {i: value})
+                x, r = _local(obj, _predicted(x_prev, x_back, i, value, bounds), bounds, level,
+                              others, {i: value})  # fmt: skip
+                x_back = x_prev
             else:
                 x = tuple(value if j == i else best[j] for j in range(len(best)))
                 r = obj.rms(x, level)
@@ -165,6 +211,22 @@ def _profile(obj, best, rms, bounds, level, i):
         ends[direction] = (value, reached)
     points.sort()
     return points, ends
+
+
+def _predicted(x_prev, x_back, i, value, bounds):
+    """Start of a profile point's re-optimisation: the others extrapolated linearly.
+
+    Along a profile the re-optimised parameters move smoothly with the stepped
+    one (``i``), so the line through the last two profile points predicts them
+    at the next ``value``; with one point known, its values are the start.
+    """
+    if x_back is None or x_prev[i] == x_back[i]:
+        return x_prev
+    t = (value - x_prev[i]) / (x_prev[i] - x_back[i])
+    return tuple(
+        value if j == i else float(np.clip(p + t * (p - b), *bounds[j]))
+        for j, (p, b) in enumerate(zip(x_prev, x_back, strict=True))
+    )
 
 
 def _crossing(xa, ya, xb, yb, opt, thr):
@@ -233,16 +295,21 @@ def fit(
     if not fixed:
         level, _ = _level_for(obj, x_grid, tol, start=max(MIN_LEVEL, GRID_LEVEL))
 
-    # 3. local least squares
-    best, rms = _local(obj, x_grid, bounds, level, list(range(len(params))), {})
-    if rms > obj.rms(x_grid, level):  # the local step never makes it worse than its start
-        best, rms = x_grid, obj.rms(x_grid, level)
+    # 3. local least squares, climbing the mesh levels from the grid's: each coarser
+    # optimum is the start of the next finer fit, so the costly levels take few steps
+    every = list(range(len(params)))
+    start = x_grid
+    for coarse in range(GRID_LEVEL, level):
+        start, _ = _local(obj, start, bounds, coarse, every, {})
+    best, rms = _polish(obj, start, x_grid, bounds, level)
     if fixed:
         est = obj.estimate(best, level)
     else:  # the optimum's own rms may ask for a finer mesh than the grid's did
         tol = float(min(tol, 0.1 * rms))
-        level, est = _level_for(obj, best, tol, start=level)
-        rms = obj.rms(best, level)
+        finer, est = _level_for(obj, best, tol, start=level)
+        if finer > level:  # re-fit on that mesh, from the coarser optimum
+            level = finer
+            best, rms = _polish(obj, best, best, bounds, level)  # est: at the coarser optimum
 
     # 4. profiles and intervals
     profiles, uncertainty, interval, at_bound, notes = {}, {}, {}, {}, []

@@ -139,16 +139,20 @@ def pareto_front(models: dict) -> list[dict]:
 
 #: the lattice section's identified geometry per configuration: per geometry
 #: (one patch per leader, one square per corner block) the sides each fitted
-#: set is fitted at, and one FE level for every size. Fitting is dozens
-#: of FE solves per side, and the level the tolerance would pick grows with L
-#: (the meshes scale with the domain, the patches with the lattice step), so the
-#: small sides are fitted on one affordable level and the geometry is carried
-#: to the others up to L = 96; each row also has the rms on the next level.
+#: set is fitted at, one FE level for the fits, and how far a row's rms may
+#: still move to the next level before it is measured there instead. Fitting
+#: is dozens of FE solves per side, and the meshes scale with the domain, not
+#: with the lattice step, so the small sides are fitted on one affordable level
+#: and the geometry is carried to the others up to L = 96, where rms moves by
+#: about 12 % from level 2 to 3: that row is measured on level 3 (checked on 4).
+#: The full run fits the one geometry whose identified value carries across L
+#: (one square per block, its edge fitted); the per-leader patches and a fitted
+#: boundary offset are options of the lattice-size script
+#: (``--geometry leaders``, ``--fit patch,offset``).
 LATTICE_IDENTIFY = {
-    "full": ({"block": {"patch": (12, 24, 48), "patch+offset": (12, 24)},
-              "leaders": {"patch": (12, 24)}}, 2),
-    "quick": ({"block": {"patch": (12,)}}, 2),
-    "tiny": ({"block": {"patch": (12,)}}, 0),
+    "full": ({"block": {"patch": (12, 24, 48)}}, 2, 0.05),
+    "quick": ({"block": {"patch": (12,)}}, 2, 0.05),
+    "tiny": ({"block": {"patch": (12,)}}, 0, None),
 }  # fmt: skip
 #: largest side of the identified geometry
 LATTICE_IDENTIFY_MAX = 96
@@ -156,7 +160,7 @@ LATTICE_IDENTIFY_MAX = 96
 
 def _bench_lattice(cfg: BenchConfig) -> dict:
     lb = benchmark_module("lattice_size")
-    plan, level = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    plan, level, rms_move = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
     identify = {}
     for geometry, fits in plan.items():
         sides = {k: [s for s in v if s in cfg.lattice_sizes] for k, v in fits.items()}
@@ -168,6 +172,7 @@ def _bench_lattice(cfg: BenchConfig) -> dict:
         identify=identify or None,
         identify_max=LATTICE_IDENTIFY_MAX,
         identify_level=level,
+        identify_rms_move=rms_move,
     )
 
 

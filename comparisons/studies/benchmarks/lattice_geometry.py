@@ -25,6 +25,14 @@ how much the mesh still moves the error.
 The observed rate is the least-squares slope of ``log rms`` against
 ``log(1/L)`` over all sizes.
 
+One level for every size is not one accuracy: the meshes scale with the
+domain, so at large ``L`` a level resolves the rigid patches' corners more
+coarsely in lattice steps, and ``rms`` itself moves from that level to the
+next (about 12 % at ``L = 96`` on level 2). With ``rms_move`` a row whose
+``rms`` moves by more than that fraction is measured again on the next level,
+at the same geometry, so every size's ``rms`` is settled to about that
+fraction before the rate is fitted.
+
 ``rms / U`` here is the toolkit's comparison measure (the one ``compare`` and
 ``identify`` report): ``U`` is the magnitude of the corner displacement,
 ``sqrt(2)`` times the single component that normalises the fixed rows of
@@ -45,6 +53,8 @@ FITS = (("patch",), ("patch", "offset"))
 MAX_LEVEL = 4
 #: the scene's default geometry, the fixed one of the benchmark
 FIXED = {"patch": 0.5, "offset": 0.0}
+#: the measured values of a row (``level`` aside)
+ROW_KEYS = ("rms", "rms_finer", "max", "rms_fixed", "estimate", "moved")
 
 
 def corner_scene(L: int, r: int, block: int, u_rel: float, *, tolerance: float = 1e-3):
@@ -149,6 +159,26 @@ def _clip(values, obj) -> tuple[float, ...]:
     return tuple(float(np.clip(v, *obj.bounds(p))) for p, v in zip(obj.params, values, strict=True))
 
 
+def _settled(obj, values, row: dict, rms_move: float | None, max_level: int) -> dict:
+    """``row`` moved to finer meshes while the measured ``rms`` itself still moves.
+
+    The FE estimate is a largest node difference, dominated by the few nodes
+    next to a rigid patch's corner; the rate study measures an rms over every
+    node. So a row whose ``rms`` changes by more than ``rms_move`` (relative)
+    from its level to the next is re-evaluated on the next level, with the same
+    parameter values, until it settles or the next level would pass
+    ``max_level``. ``moved`` records the last relative change.
+    """
+    def moved(r: dict) -> float:
+        return abs(r["rms_finer"] - r["rms"]) / max(r["rms_finer"], 1e-300)
+
+    row = dict(row, moved=moved(row))
+    while rms_move is not None and row["moved"] > rms_move and row["level"] + 2 <= max_level:
+        row = _evaluate(obj, values, None, start=row["level"] + 1)
+        row["moved"] = moved(row)
+    return row
+
+
 def _evaluate(obj, values, tolerance: float | None, start: int = 0) -> dict:
     """``rms / U`` at ``values`` and at the fixed geometry, on a mesh fine enough for both.
 
@@ -189,6 +219,8 @@ def identified_geometry(
     cache=True,
     rate=None,
     geometry: str = "leaders",
+    rms_move: float | None = None,
+    max_level: int = MAX_LEVEL,
 ) -> dict:
     """Identify the corner geometry at ``identify_sizes``, carry it to the other ``sizes``.
 
@@ -218,6 +250,12 @@ def identified_geometry(
         The observed-rate fit.
     geometry : str
         ``"leaders"`` or ``"block"`` (see :func:`corner_objective`).
+    rms_move : float, optional
+        Re-evaluate a row on the next mesh level while its ``rms`` still moves
+        by more than this (relative) to the level after (see :func:`_settled`);
+        the parameters stay those fitted or carried. ``None``: keep the level.
+    max_level : int
+        Finest mesh level a row may need (its next-level check included).
 
     Returns
     -------
@@ -226,8 +264,8 @@ def identified_geometry(
         ``"patch+offset"``) its ``identify_sizes`` and the per-size lists ``source``
         (``identified`` / ``carried``), ``parameters``, ``interval``,
         ``at_bound``, ``rms``, ``rms_finer`` (on the next mesh level),
-        ``rms_fixed``, ``max``, ``level``,
-        ``estimate``, ``seconds``, the ``extrapolation`` of each parameter,
+        ``rms_fixed``, ``max``, ``level``, ``estimate``, ``moved`` (the
+        relative change of ``rms`` to the next level), ``seconds``, the ``extrapolation`` of each parameter,
         the identification ``notes``, ``errors`` (a carried size whose FE solve
         failed: its values are ``None``, the rates leave it out) and
         ``rate_rms`` / ``rate_rms_finer`` / ``rate_rms_fixed``.
@@ -253,7 +291,8 @@ def identified_geometry(
                 raise ValueError(f"identify sizes {list(sides)} are not among {sizes}")
             rows: dict = {
                 "identify_sizes": fitted, "L": [], "source": [], "rms": [], "rms_finer": [],
-                "rms_fixed": [], "max": [], "level": [], "estimate": [], "seconds": [],
+                "rms_fixed": [], "max": [], "level": [], "estimate": [], "moved": [],
+                "seconds": [],
                 "notes": {}, "errors": {},
                 "parameters": {n: [] for n in names},
                 "interval": {n: [] for n in names},
@@ -274,6 +313,7 @@ def identified_geometry(
                         "level": ident.level,
                         "estimate": ident.error_estimate,
                     }
+                    row = _settled(obj, values, row, rms_move, max_level)
                     for n in names:
                         rows["interval"][n].append(list(ident.interval[n]))
                         rows["at_bound"][n].append(bool(ident.at_bound[n]))
@@ -291,9 +331,10 @@ def identified_geometry(
                     try:
                         row = _evaluate(obj, values, tolerance if level is None else None,
                                         start=0 if level is None else level)  # fmt: skip
+                        row = _settled(obj, values, row, rms_move, max_level)
                     except ComparisonError as e:  # e.g. an iterative solve that stalls
                         rows["errors"][str(L)] = str(e)
-                        row = dict.fromkeys(("rms", "rms_finer", "max", "rms_fixed", "estimate"))
+                        row = dict.fromkeys(ROW_KEYS)
                         row["level"] = None
                     for n in names:
                         rows["interval"][n].append(None)
@@ -303,7 +344,7 @@ def identified_geometry(
                 rows["source"].append(source)
                 for n, v in zip(names, values, strict=True):
                     rows["parameters"][n].append(float(v))
-                for k in ("rms", "rms_finer", "max", "rms_fixed", "estimate"):
+                for k in ROW_KEYS:
                     rows[k].append(None if row[k] is None else float(row[k]))
                 rows["level"].append(None if row["level"] is None else int(row["level"]))
                 rows["seconds"].append(time.perf_counter() - t0)

@@ -122,6 +122,7 @@ def run_lattice_size_bench(
     identify: dict | None = None,
     identify_max: int | None = None,
     identify_level: int | None = None,
+    identify_rms_move: float | None = None,
     cache=True,
 ) -> dict:
     """Measure lattice error against the homogenized continuum as ``L`` grows.
@@ -148,6 +149,10 @@ def run_lattice_size_bench(
         Largest side of the identified geometry (default: every size).
     identify_level : int, optional
         Fix the identification's FE level (toy runs).
+    identify_rms_move : float, optional
+        Measure an identified row again on the next FE level while its rms
+        moves by more than this fraction to the level after
+        (:func:`.lattice_geometry.identified_geometry`, ``rms_move``).
     cache : comparisons.engine.FECache or bool
         FE cache of the identification (``True``: the default root).
 
@@ -224,6 +229,7 @@ def run_lattice_size_bench(
                 cache=cache,
                 rate=_rate,
                 geometry=geometry,
+                rms_move=identify_rms_move,
             )
             res["seconds"] = time.perf_counter() - t0
             out["identified"][geometry] = res
@@ -265,6 +271,12 @@ def main(argv=None) -> int:
         default=None,
         help="one FE level for the identified geometry (default: by the tolerance)",
     )
+    ap.add_argument(
+        "--rms-move",
+        type=float,
+        default=None,
+        help="measure a row on the next FE level while its rms moves more than this fraction",
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     sides = {f.replace(",", "+"): args.identify for f in args.fit}
@@ -273,6 +285,7 @@ def main(argv=None) -> int:
         repeat=args.repeat,
         identify={g: sides for g in args.geometry} if args.identify else None,
         identify_level=args.level,
+        identify_rms_move=args.rms_move,
     )
     print(
         f"FE: level {res['fe']['level']}, {res['fe']['ndofs']} dofs, "

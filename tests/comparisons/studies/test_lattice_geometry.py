@@ -151,3 +151,24 @@ def test_a_failed_carried_size_is_recorded_and_left_out_of_the_rate(toy, cache, 
     lat = {"sizes": [6, 8, 10], "orders": {}, "identified": {"leaders": res}}
     [(_, fig)] = bench_figures({"lattice": lat})  # the gap is drawn, not a crash
     assert len(fig.axes) == 2
+
+
+def test_a_row_whose_rms_still_moves_is_measured_on_the_next_level(toy, cache):
+    kw = {"block": lambda L: 1, "u_rel": ls.U_REL, "fits": [("patch",)], "level": 0}
+    base = toy["orders"]["1"]["patch"]
+    moved = [abs(f - r) / f for r, f in zip(base["rms"], base["rms_finer"], strict=True)]
+    assert base["moved"] == pytest.approx(moved) and min(moved) > 0
+    # a threshold below every move: each row goes one level up, then stops at max_level
+    res = lg.identified_geometry((6, 8, 10), (6, 8), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=0.0, max_level=2, **kw)  # fmt: skip
+    rows = res["orders"]["1"]["patch"]
+    assert rows["level"] == [1, 1, 1]
+    assert rows["parameters"] == base["parameters"]  # the geometry is not refitted
+    assert rows["rms"] == pytest.approx(base["rms_finer"], rel=1e-12)
+    obj = lg.corner_objective(10, 1, 1, ["patch"], geometry="leaders", u_rel=ls.U_REL,
+                              tolerance=1e-3, cache=cache)  # fmt: skip
+    assert rows["rms_finer"][2] == pytest.approx(obj.rms((rows["parameters"]["patch"][2],), 2))
+    # a threshold above every move keeps the fit's level
+    res = lg.identified_geometry((6, 8, 10), (6, 8), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=max(moved) * 1.01, max_level=2, **kw)  # fmt: skip
+    assert res["orders"]["1"]["patch"]["level"] == [0, 0, 0]
