@@ -164,10 +164,10 @@ def _local(obj: Objective, x0, bounds, level: int, free: list[int], fixed: dict[
 
 
 def _polish(obj, start, fallback, bounds, level: int):
-    """Least squares over every parameter on ``level`` from ``start``, never worse than ``fallback``.
+    """Least squares over every parameter on ``level`` from ``start``.
 
-    Returns ``(x, rms)``: the local optimum, or ``fallback`` (the grid's best)
-    when the local step from ``start`` ended above it.
+    Returns ``(x, rms)``: the local optimum, or ``start`` or ``fallback`` (the
+    grid's best) when the local step ended above it.
     """
     best, rms = _local(obj, start, bounds, level, list(range(len(obj.params))), {})
     for x in (start, fallback):

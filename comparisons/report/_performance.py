@@ -112,8 +112,16 @@ def _lattice_table(lat: dict | None) -> Table | None:
         return None
     return Table(
         "Lattice size against error, identified geometry (centroid-fe bench --only lattice)",
-        ["geometry, fit", "L", "source", "identified (a)", "rms / U", "next level",
-         "fixed geometry", "FE level"],  # fmt: skip
+        [
+            "geometry, fit",
+            "L",
+            "source",
+            "identified (a)",
+            "rms / U",
+            "next level",
+            "fixed geometry",
+            "FE level",
+        ],  # fmt: skip
         rows,
         note="rms / U of the lattice equilibrium against the homogenized continuum at the "
         "identified geometry (fitted at the identified sizes, carried to the others by "

@@ -169,6 +169,7 @@ def _settled(obj, values, row: dict, rms_move: float | None, max_level: int) -> 
     parameter values, until it settles or the next level would pass
     ``max_level``. ``moved`` records the last relative change.
     """
+
     def moved(r: dict) -> float:
         return abs(r["rms_finer"] - r["rms"]) / max(r["rms_finer"], 1e-300)
 
@@ -265,7 +266,8 @@ def identified_geometry(
         (``identified`` / ``carried``), ``parameters``, ``interval``,
         ``at_bound``, ``rms``, ``rms_finer`` (on the next mesh level),
         ``rms_fixed``, ``max``, ``level``, ``estimate``, ``moved`` (the
-        relative change of ``rms`` to the next level), ``seconds``, the ``extrapolation`` of each parameter,
+        relative change of ``rms`` to the next level), ``seconds``, the
+        ``extrapolation`` of each parameter,
         the identification ``notes``, ``errors`` (a carried size whose FE solve
         failed: its values are ``None``, the rates leave it out) and
         ``rate_rms`` / ``rate_rms_finer`` / ``rate_rms_fixed``.
