@@ -236,13 +236,18 @@ def run_lattice_size_bench(
     return out
 
 
+def _e(value) -> str:
+    """A measured value for the terminal; a failed solve's missing one as a dash."""
+    return "-" if value is None else f"{value:.3e}"
+
+
 def _print_identified(geometry: str, r: str, key: str, rows: dict) -> None:
     for i, L in enumerate(rows["L"]):
         vals = ", ".join(f"{n} {v[i]:.4f}" for n, v in rows["parameters"].items())
         print(
             f"{geometry} r={r} {key} L={L:4d} ({rows['source'][i]}): {vals}; rms "
-            f"{rows['rms'][i]:.3e} (next level {rows['rms_finer'][i]:.3e}, fixed "
-            f"{rows['rms_fixed'][i]:.3e}), FE level {rows['level'][i]}"
+            f"{_e(rows['rms'][i])} (next level {_e(rows['rms_finer'][i])}, fixed "
+            f"{_e(rows['rms_fixed'][i])}), FE level {rows['level'][i]}"
         )
     print(
         f"{geometry} r={r} {key}: rate rms {rows['rate_rms']}, next level "
