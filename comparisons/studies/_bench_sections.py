@@ -139,20 +139,19 @@ def pareto_front(models: dict) -> list[dict]:
 
 #: the lattice section's identified geometry per configuration: per geometry
 #: (one patch per leader, one square per corner block) the sides each fitted
-#: set is fitted at, one FE level for the fits, and how far a row's rms may
-#: still move to the next level before it is measured there instead. Fitting
-#: is dozens of FE solves per side, and the meshes scale with the domain, not
-#: with the lattice step, so the small sides are fitted on one affordable level
-#: and the geometry is carried to the others up to L = 96, where rms moves by
-#: about 12 % from level 2 to 3: that row is measured on level 3 (checked on 4).
-#: The full run fits the one geometry whose identified value carries across L
-#: (one square per block, its edge fitted); the per-leader patches and a fitted
-#: boundary offset are options of the lattice-size script
-#: (``--geometry leaders``, ``--fit patch,offset``).
+#: set is fitted at, the coarsest FE level of the fits, how far a row's rms may
+#: still move to the next level (a size whose carried geometry moves more is
+#: fitted on the next level; a row that moves more is measured there), and the
+#: ranges. The meshes scale with the domain, not with the lattice step, so at
+#: L = 96 rms moves by about 12 % from level 2 to 3: that size is fitted on
+#: level 3 (checked on 4). The full run fits the geometry whose identified value
+#: converges across L (one square per block, its edge fitted) for the FNI
+#: lattice at every side up to 96; the SNI range, the per-leader patches and a
+#: fitted boundary offset are options of the lattice-size script.
 LATTICE_IDENTIFY = {
-    "full": ({"block": {"patch": (12, 24, 48)}}, 2, 0.05),
-    "quick": ({"block": {"patch": (12,)}}, 2, 0.05),
-    "tiny": ({"block": {"patch": (12,)}}, 0, None),
+    "full": ({"block": {"patch": (12, 24, 48, 96)}}, 2, 0.05, (1,)),
+    "quick": ({"block": {"patch": (12,)}}, 2, 0.05, (1,)),
+    "tiny": ({"block": {"patch": (12,)}}, 0, None, (1, 2)),
 }  # fmt: skip
 #: largest side of the identified geometry
 LATTICE_IDENTIFY_MAX = 96
@@ -160,7 +159,7 @@ LATTICE_IDENTIFY_MAX = 96
 
 def _bench_lattice(cfg: BenchConfig) -> dict:
     lb = benchmark_module("lattice_size")
-    plan, level, rms_move = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
+    plan, level, rms_move, orders = LATTICE_IDENTIFY.get(cfg.name, LATTICE_IDENTIFY["tiny"])
     identify = {}
     for geometry, fits in plan.items():
         sides = {k: [s for s in v if s in cfg.lattice_sizes] for k, v in fits.items()}
@@ -173,6 +172,7 @@ def _bench_lattice(cfg: BenchConfig) -> dict:
         identify_max=LATTICE_IDENTIFY_MAX,
         identify_level=level,
         identify_rms_move=rms_move,
+        identify_orders=orders,
     )
 
 

@@ -83,6 +83,7 @@ def _ratio(num: float, den: float) -> float:
     """``num / den``, NaN when a run was too short to time (sweep.c prints 4 decimals)."""
     return num / den if den > 0 else float("nan")
 
+
 #: (L, r, steps) of the comparison
 CASES = [
     (12, 1, 100_000),
@@ -215,4 +216,3 @@ def main(argv=None) -> int:
     if args.json:
         save_json(args.json, out)
     return 0
-

@@ -154,6 +154,31 @@ def carried(sizes: Sequence[int], values: Sequence[float], L: int) -> tuple[floa
     return v_inf + c / L, v_inf, c
 
 
+def _carried_to(rows: dict, known: list[int], names, L: int) -> tuple[float, ...]:
+    """Each parameter's ``v_inf + c / L`` fit over the rows ``known``, at ``L``."""
+    return tuple(
+        carried([rows["L"][i] for i in known], [rows["parameters"][n][i] for i in known], L)[0]
+        for n in names
+    )
+
+
+def _fit_level(obj, start, level: int, rms_move: float, max_level: int) -> int:
+    """The mesh level to fit on: from ``level`` up while ``rms`` at ``start`` still moves.
+
+    ``start`` is the geometry carried from the sizes fitted so far, close to
+    the one this size will find; a level on which its ``rms`` changes by more
+    than ``rms_move`` (relative) to the next would let the mesh, not the
+    lattice, decide the fit.
+    """
+    lv = level
+    while lv + 2 <= max_level:
+        now, finer = obj.rms(start, lv), obj.rms(start, lv + 1)
+        if abs(finer - now) <= rms_move * finer:
+            break
+        lv += 1
+    return lv
+
+
 def _clip(values, obj) -> tuple[float, ...]:
     """A carried value kept inside its parameter's bounds (an extrapolation may overshoot)."""
     return tuple(float(np.clip(v, *obj.bounds(p))) for p, v in zip(obj.params, values, strict=True))
@@ -252,9 +277,12 @@ def identified_geometry(
     geometry : str
         ``"leaders"`` or ``"block"`` (see :func:`corner_objective`).
     rms_move : float, optional
-        Re-evaluate a row on the next mesh level while its ``rms`` still moves
-        by more than this (relative) to the level after (see :func:`_settled`);
-        the parameters stay those fitted or carried. ``None``: keep the level.
+        With ``level``: fit a size on the first level (from ``level`` up) on
+        which ``rms`` at the geometry carried from the smaller fitted sizes
+        moves by at most this (relative) to the next level
+        (:func:`_fit_level`); and re-evaluate any row on the next level while
+        its ``rms`` still moves by more than this (:func:`_settled`), the
+        parameters kept. ``None``: every size on ``level``.
     max_level : int
         Finest mesh level a row may need (its next-level check included).
 
@@ -305,7 +333,12 @@ def identified_geometry(
                 obj = corner_objective(L, r, block(L), names, geometry=geometry, u_rel=u_rel,
                                        tolerance=tolerance, cache=cache)  # fmt: skip
                 if L in fitted:
-                    ident = fit(obj, tolerance=tolerance, level=level)
+                    known = [i for i, s in enumerate(rows["source"]) if s == "identified"]
+                    lv = level
+                    if known and level is not None and rms_move is not None:
+                        start = _clip(_carried_to(rows, known, names, L), obj)
+                        lv = _fit_level(obj, start, level, rms_move, max_level)
+                    ident = fit(obj, tolerance=tolerance, level=lv)
                     values = tuple(ident.parameters[n] for n in names)
                     row = {
                         "rms": ident.rms,
@@ -324,12 +357,7 @@ def identified_geometry(
                     source = "identified"
                 else:
                     known = [i for i, s in enumerate(rows["source"]) if s == "identified"]
-                    values = tuple(
-                        carried([rows["L"][i] for i in known],
-                                [rows["parameters"][n][i] for i in known], L)[0]
-                        for n in names
-                    )  # fmt: skip
-                    values = _clip(values, obj)
+                    values = _clip(_carried_to(rows, known, names, L), obj)
                     try:
                         row = _evaluate(obj, values, tolerance if level is None else None,
                                         start=0 if level is None else level)  # fmt: skip

@@ -123,6 +123,7 @@ def run_lattice_size_bench(
     identify_max: int | None = None,
     identify_level: int | None = None,
     identify_rms_move: float | None = None,
+    identify_orders=None,
     cache=True,
 ) -> dict:
     """Measure lattice error against the homogenized continuum as ``L`` grows.
@@ -153,6 +154,8 @@ def run_lattice_size_bench(
         Measure an identified row again on the next FE level while its rms
         moves by more than this fraction to the level after
         (:func:`.lattice_geometry.identified_geometry`, ``rms_move``).
+    identify_orders : sequence of int, optional
+        Ranges of the identified geometry (default: ``orders``).
     cache : comparisons.engine.FECache or bool
         FE cache of the identification (``True``: the default root).
 
@@ -220,7 +223,7 @@ def run_lattice_size_bench(
             res = identified_geometry(
                 [s for s in sizes if identify_max is None or s <= identify_max],
                 sides,
-                orders,
+                orders if identify_orders is None else identify_orders,
                 block=block_size,
                 u_rel=u_rel,
                 fits=[tuple(k.split("+")) for k in sides],

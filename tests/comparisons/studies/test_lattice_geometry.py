@@ -158,17 +158,36 @@ def test_a_row_whose_rms_still_moves_is_measured_on_the_next_level(toy, cache):
     base = toy["orders"]["1"]["patch"]
     moved = [abs(f - r) / f for r, f in zip(base["rms"], base["rms_finer"], strict=True)]
     assert base["moved"] == pytest.approx(moved) and min(moved) > 0
+    # one fitted size, so no fit level is chosen: only the rows' measuring level moves
+    one = lg.identified_geometry((6, 8, 10), (6,), (1,), cache=cache, rate=ls._rate, **kw)
+    one = one["orders"]["1"]["patch"]
+    assert one["level"] == [0, 0, 0]
     # a threshold below every move: each row goes one level up, then stops at max_level
-    res = lg.identified_geometry((6, 8, 10), (6, 8), (1,), cache=cache, rate=ls._rate,
+    res = lg.identified_geometry((6, 8, 10), (6,), (1,), cache=cache, rate=ls._rate,
                                  rms_move=0.0, max_level=2, **kw)  # fmt: skip
     rows = res["orders"]["1"]["patch"]
     assert rows["level"] == [1, 1, 1]
-    assert rows["parameters"] == base["parameters"]  # the geometry is not refitted
-    assert rows["rms"] == pytest.approx(base["rms_finer"], rel=1e-12)
+    assert rows["parameters"] == one["parameters"]  # the geometry is not refitted
+    assert rows["rms"] == pytest.approx(one["rms_finer"], rel=1e-12)
     obj = lg.corner_objective(10, 1, 1, ["patch"], geometry="leaders", u_rel=ls.U_REL,
                               tolerance=1e-3, cache=cache)  # fmt: skip
     assert rows["rms_finer"][2] == pytest.approx(obj.rms((rows["parameters"]["patch"][2],), 2))
     # a threshold above every move keeps the fit's level
-    res = lg.identified_geometry((6, 8, 10), (6, 8), (1,), cache=cache, rate=ls._rate,
-                                 rms_move=max(moved) * 1.01, max_level=2, **kw)  # fmt: skip
+    res = lg.identified_geometry((6, 8, 10), (6,), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=max(one["moved"]) * 1.01, max_level=2, **kw)  # fmt: skip
     assert res["orders"]["1"]["patch"]["level"] == [0, 0, 0]
+
+
+def test_a_size_whose_carried_geometry_still_moves_is_fitted_on_the_next_level(toy, cache):
+    from comparisons.identify import fit
+
+    kw = {"block": lambda L: 1, "u_rel": ls.U_REL, "fits": [("patch",)], "level": 0}
+    res = lg.identified_geometry((6, 8), (6, 8), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=0.0, max_level=2, **kw)  # fmt: skip
+    patch = res["orders"]["1"]["patch"]["parameters"]["patch"]
+    base = toy["orders"]["1"]["patch"]["parameters"]["patch"]
+    assert patch[0] == base[0]  # the first size: nothing carried yet, the given level
+    obj = lg.corner_objective(8, 1, 1, ["patch"], geometry="leaders", u_rel=ls.U_REL,
+                              tolerance=1e-3, cache=cache)  # fmt: skip
+    assert patch[1] == pytest.approx(fit(obj, level=1).parameters["patch"], abs=1e-12)
+    assert abs(patch[1] - base[1]) > 1e-6  # which is not the level-0 fit
