@@ -125,8 +125,9 @@ def _lattice_table(lat: dict | None) -> Table | None:
         rows,
         note="rms / U of the lattice equilibrium against the homogenized continuum at the "
         "identified geometry (fitted at the identified sizes, carried to the others by "
-        "v_inf + c / L), on the FE level shown and on the next one; the fixed geometry puts "
-        "the rigid edge on the cell faces. Rates are least-squares slopes of log rms "
+        "v_inf + c / L), on the FE level shown and on the next one; a size is fitted and "
+        "measured on a level from which its rms moves little to the next. The fixed geometry "
+        "puts the rigid edge on the cell faces. Rates are least-squares slopes of log rms "
         "against log (1 / L).",
     )
 
