@@ -83,7 +83,6 @@ def _ratio(num: float, den: float) -> float:
     """``num / den``, NaN when a run was too short to time (sweep.c prints 4 decimals)."""
     return num / den if den > 0 else float("nan")
 
-
 #: (L, r, steps) of the comparison
 CASES = [
     (12, 1, 100_000),
@@ -216,3 +215,4 @@ def main(argv=None) -> int:
     if args.json:
         save_json(args.json, out)
     return 0
+
