@@ -272,8 +272,9 @@ def fit(
 ) -> Identification:
     """Identify ``obj.params`` (see the module docstring for the four steps).
 
-    ``level`` fixes the mesh level of steps 1-4 instead of choosing it from the
-    tolerance (verification against a field computed on a finer mesh).
+    ``level`` fixes the mesh level of the fit instead of choosing it from the
+    tolerance (verification against a field computed on a finer mesh); the grid
+    and the first part of the local walk still use the coarser levels.
     """
     t0 = time.perf_counter()
     params = obj.params
