@@ -25,6 +25,14 @@ how much the mesh still moves the error.
 The observed rate is the least-squares slope of ``log rms`` against
 ``log(1/L)`` over all sizes.
 
+One level for every size is not one accuracy: the meshes scale with the
+domain, so at large ``L`` a level resolves the rigid patches' corners more
+coarsely in lattice steps, and ``rms`` itself moves from that level to the
+next (about 12 % at ``L = 96`` on level 2). With ``rms_move`` a row whose
+``rms`` moves by more than that fraction is measured again on the next level,
+at the same geometry, so every size's ``rms`` is settled to about that
+fraction before the rate is fitted.
+
 ``rms / U`` here is the toolkit's comparison measure (the one ``compare`` and
 ``identify`` report): ``U`` is the magnitude of the corner displacement,
 ``sqrt(2)`` times the single component that normalises the fixed rows of
@@ -45,6 +53,8 @@ FITS = (("patch",), ("patch", "offset"))
 MAX_LEVEL = 4
 #: the scene's default geometry, the fixed one of the benchmark
 FIXED = {"patch": 0.5, "offset": 0.0}
+#: the measured values of a row (``level`` aside)
+ROW_KEYS = ("rms", "rms_finer", "max", "rms_fixed", "estimate", "moved")
 
 
 def corner_scene(L: int, r: int, block: int, u_rel: float, *, tolerance: float = 1e-3):
@@ -144,9 +154,55 @@ def carried(sizes: Sequence[int], values: Sequence[float], L: int) -> tuple[floa
     return v_inf + c / L, v_inf, c
 
 
+def _carried_to(rows: dict, known: list[int], names, L: int) -> tuple[float, ...]:
+    """Each parameter's ``v_inf + c / L`` fit over the rows ``known``, at ``L``."""
+    return tuple(
+        carried([rows["L"][i] for i in known], [rows["parameters"][n][i] for i in known], L)[0]
+        for n in names
+    )
+
+
+def _fit_level(obj, start, level: int, rms_move: float, max_level: int) -> int:
+    """The mesh level to fit on: from ``level`` up while ``rms`` at ``start`` still moves.
+
+    ``start`` is the geometry carried from the sizes fitted so far, close to
+    the one this size will find; a level on which its ``rms`` changes by more
+    than ``rms_move`` (relative) to the next would let the mesh, not the
+    lattice, decide the fit.
+    """
+    lv = level
+    while lv + 2 <= max_level:
+        now, finer = obj.rms(start, lv), obj.rms(start, lv + 1)
+        if abs(finer - now) <= rms_move * finer:
+            break
+        lv += 1
+    return lv
+
+
 def _clip(values, obj) -> tuple[float, ...]:
     """A carried value kept inside its parameter's bounds (an extrapolation may overshoot)."""
     return tuple(float(np.clip(v, *obj.bounds(p))) for p, v in zip(obj.params, values, strict=True))
+
+
+def _settled(obj, values, row: dict, rms_move: float | None, max_level: int) -> dict:
+    """``row`` moved to finer meshes while the measured ``rms`` itself still moves.
+
+    The FE estimate is a largest node difference, dominated by the few nodes
+    next to a rigid patch's corner; the rate study measures an rms over every
+    node. So a row whose ``rms`` changes by more than ``rms_move`` (relative)
+    from its level to the next is re-evaluated on the next level, with the same
+    parameter values, until it settles or the next level would pass
+    ``max_level``. ``moved`` records the last relative change.
+    """
+
+    def moved(r: dict) -> float:
+        return abs(r["rms_finer"] - r["rms"]) / max(r["rms_finer"], 1e-300)
+
+    row = dict(row, moved=moved(row))
+    while rms_move is not None and row["moved"] > rms_move and row["level"] + 2 <= max_level:
+        row = _evaluate(obj, values, None, start=row["level"] + 1)
+        row["moved"] = moved(row)
+    return row
 
 
 def _evaluate(obj, values, tolerance: float | None, start: int = 0) -> dict:
@@ -189,6 +245,8 @@ def identified_geometry(
     cache=True,
     rate=None,
     geometry: str = "leaders",
+    rms_move: float | None = None,
+    max_level: int = MAX_LEVEL,
 ) -> dict:
     """Identify the corner geometry at ``identify_sizes``, carry it to the other ``sizes``.
 
@@ -218,6 +276,15 @@ def identified_geometry(
         The observed-rate fit.
     geometry : str
         ``"leaders"`` or ``"block"`` (see :func:`corner_objective`).
+    rms_move : float, optional
+        With ``level``: fit a size on the first level (from ``level`` up) on
+        which ``rms`` at the geometry carried from the smaller fitted sizes
+        moves by at most this (relative) to the next level
+        (:func:`_fit_level`); and re-evaluate any row on the next level while
+        its ``rms`` still moves by more than this (:func:`_settled`), the
+        parameters kept. ``None``: every size on ``level``.
+    max_level : int
+        Finest mesh level a row may need (its next-level check included).
 
     Returns
     -------
@@ -226,12 +293,14 @@ def identified_geometry(
         ``"patch+offset"``) its ``identify_sizes`` and the per-size lists ``source``
         (``identified`` / ``carried``), ``parameters``, ``interval``,
         ``at_bound``, ``rms``, ``rms_finer`` (on the next mesh level),
-        ``rms_fixed``, ``max``, ``level``,
-        ``estimate``, ``seconds``, the ``extrapolation`` of each parameter,
-        the identification ``notes`` and ``rate_rms`` / ``rate_rms_finer`` /
-        ``rate_rms_fixed``.
+        ``rms_fixed``, ``max``, ``level``, ``estimate``, ``moved`` (the
+        relative change of ``rms`` to the next level), ``seconds``, the
+        ``extrapolation`` of each parameter,
+        the identification ``notes``, ``errors`` (a carried size whose FE solve
+        failed: its values are ``None``, the rates leave it out) and
+        ``rate_rms`` / ``rate_rms_finer`` / ``rate_rms_fixed``.
     """
-    from comparisons.engine import FECache
+    from comparisons.engine import ComparisonError, FECache
     from comparisons.identify import fit
 
     if cache is True:
@@ -252,8 +321,9 @@ def identified_geometry(
                 raise ValueError(f"identify sizes {list(sides)} are not among {sizes}")
             rows: dict = {
                 "identify_sizes": fitted, "L": [], "source": [], "rms": [], "rms_finer": [],
-                "rms_fixed": [], "max": [], "level": [], "estimate": [], "seconds": [],
-                "notes": {},
+                "rms_fixed": [], "max": [], "level": [], "estimate": [], "moved": [],
+                "seconds": [],
+                "notes": {}, "errors": {},
                 "parameters": {n: [] for n in names},
                 "interval": {n: [] for n in names},
                 "at_bound": {n: [] for n in names},
@@ -263,7 +333,12 @@ def identified_geometry(
                 obj = corner_objective(L, r, block(L), names, geometry=geometry, u_rel=u_rel,
                                        tolerance=tolerance, cache=cache)  # fmt: skip
                 if L in fitted:
-                    ident = fit(obj, tolerance=tolerance, level=level)
+                    known = [i for i, s in enumerate(rows["source"]) if s == "identified"]
+                    lv = level
+                    if known and level is not None and rms_move is not None:
+                        start = _clip(_carried_to(rows, known, names, L), obj)
+                        lv = _fit_level(obj, start, level, rms_move, max_level)
+                    ident = fit(obj, tolerance=tolerance, level=lv)
                     values = tuple(ident.parameters[n] for n in names)
                     row = {
                         "rms": ident.rms,
@@ -273,6 +348,7 @@ def identified_geometry(
                         "level": ident.level,
                         "estimate": ident.error_estimate,
                     }
+                    row = _settled(obj, values, row, rms_move, max_level)
                     for n in names:
                         rows["interval"][n].append(list(ident.interval[n]))
                         rows["at_bound"][n].append(bool(ident.at_bound[n]))
@@ -281,16 +357,15 @@ def identified_geometry(
                     source = "identified"
                 else:
                     known = [i for i, s in enumerate(rows["source"]) if s == "identified"]
-                    values = tuple(
-                        carried([rows["L"][i] for i in known],
-                                [rows["parameters"][n][i] for i in known], L)[0]
-                        for n in names
-                    )  # fmt: skip
-                    values = _clip(values, obj)
-                    if level is None:
-                        row = _evaluate(obj, values, tolerance)
-                    else:
-                        row = _evaluate(obj, values, None, start=level)
+                    values = _clip(_carried_to(rows, known, names, L), obj)
+                    try:
+                        row = _evaluate(obj, values, tolerance if level is None else None,
+                                        start=0 if level is None else level)  # fmt: skip
+                        row = _settled(obj, values, row, rms_move, max_level)
+                    except ComparisonError as e:  # e.g. an iterative solve that stalls
+                        rows["errors"][str(L)] = str(e)
+                        row = dict.fromkeys(ROW_KEYS)
+                        row["level"] = None
                     for n in names:
                         rows["interval"][n].append(None)
                         rows["at_bound"][n].append(None)
@@ -299,9 +374,9 @@ def identified_geometry(
                 rows["source"].append(source)
                 for n, v in zip(names, values, strict=True):
                     rows["parameters"][n].append(float(v))
-                for k in ("rms", "rms_finer", "max", "rms_fixed", "estimate"):
-                    rows[k].append(float(row[k]))
-                rows["level"].append(int(row["level"]))
+                for k in ROW_KEYS:
+                    rows[k].append(None if row[k] is None else float(row[k]))
+                rows["level"].append(None if row["level"] is None else int(row["level"]))
                 rows["seconds"].append(time.perf_counter() - t0)
             idx = [i for i, s in enumerate(rows["source"]) if s == "identified"]
             rows["extrapolation"] = {}

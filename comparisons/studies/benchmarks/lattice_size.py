@@ -103,7 +103,7 @@ def evaluate_chunked(sol, points: np.ndarray, chunk: int = 2000) -> np.ndarray:
 
 
 def _rate(sizes, errors) -> float | None:
-    ok = [(s, e) for s, e in zip(sizes, errors, strict=True) if e > 0]
+    ok = [(s, e) for s, e in zip(sizes, errors, strict=True) if e is not None and e > 0]
     if len(ok) < 2:
         return None
     x = np.log([1.0 / s for s, _ in ok])
@@ -122,6 +122,8 @@ def run_lattice_size_bench(
     identify: dict | None = None,
     identify_max: int | None = None,
     identify_level: int | None = None,
+    identify_rms_move: float | None = None,
+    identify_orders=None,
     cache=True,
 ) -> dict:
     """Measure lattice error against the homogenized continuum as ``L`` grows.
@@ -148,6 +150,12 @@ def run_lattice_size_bench(
         Largest side of the identified geometry (default: every size).
     identify_level : int, optional
         Fix the identification's FE level (toy runs).
+    identify_rms_move : float, optional
+        Measure an identified row again on the next FE level while its rms
+        moves by more than this fraction to the level after
+        (:func:`.lattice_geometry.identified_geometry`, ``rms_move``).
+    identify_orders : sequence of int, optional
+        Ranges of the identified geometry (default: ``orders``).
     cache : comparisons.engine.FECache or bool
         FE cache of the identification (``True``: the default root).
 
@@ -215,7 +223,7 @@ def run_lattice_size_bench(
             res = identified_geometry(
                 [s for s in sizes if identify_max is None or s <= identify_max],
                 sides,
-                orders,
+                orders if identify_orders is None else identify_orders,
                 block=block_size,
                 u_rel=u_rel,
                 fits=[tuple(k.split("+")) for k in sides],
@@ -224,10 +232,16 @@ def run_lattice_size_bench(
                 cache=cache,
                 rate=_rate,
                 geometry=geometry,
+                rms_move=identify_rms_move,
             )
             res["seconds"] = time.perf_counter() - t0
             out["identified"][geometry] = res
     return out
+
+
+def _e(value) -> str:
+    """A measured value for the terminal; a failed solve's missing one as a dash."""
+    return "-" if value is None else f"{value:.3e}"
 
 
 def _print_identified(geometry: str, r: str, key: str, rows: dict) -> None:
@@ -235,8 +249,8 @@ def _print_identified(geometry: str, r: str, key: str, rows: dict) -> None:
         vals = ", ".join(f"{n} {v[i]:.4f}" for n, v in rows["parameters"].items())
         print(
             f"{geometry} r={r} {key} L={L:4d} ({rows['source'][i]}): {vals}; rms "
-            f"{rows['rms'][i]:.3e} (next level {rows['rms_finer'][i]:.3e}, fixed "
-            f"{rows['rms_fixed'][i]:.3e}), FE level {rows['level'][i]}"
+            f"{_e(rows['rms'][i])} (next level {_e(rows['rms_finer'][i])}, fixed "
+            f"{_e(rows['rms_fixed'][i])}), FE level {rows['level'][i]}"
         )
     print(
         f"{geometry} r={r} {key}: rate rms {rows['rate_rms']}, next level "
@@ -265,6 +279,12 @@ def main(argv=None) -> int:
         default=None,
         help="one FE level for the identified geometry (default: by the tolerance)",
     )
+    ap.add_argument(
+        "--rms-move",
+        type=float,
+        default=None,
+        help="measure a row on the next FE level while its rms moves more than this fraction",
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     sides = {f.replace(",", "+"): args.identify for f in args.fit}
@@ -273,6 +293,7 @@ def main(argv=None) -> int:
         repeat=args.repeat,
         identify={g: sides for g in args.geometry} if args.identify else None,
         identify_level=args.level,
+        identify_rms_move=args.rms_move,
     )
     print(
         f"FE: level {res['fe']['level']}, {res['fe']['ndofs']} dofs, "

@@ -16,8 +16,12 @@ from discrete import equilibrium
 
 
 @pytest.fixture(scope="module")
-def toy(tmp_path_factory) -> dict:
-    cache = FECache(tmp_path_factory.mktemp("fe-cache"))
+def cache(tmp_path_factory) -> FECache:
+    return FECache(tmp_path_factory.mktemp("fe-cache"))
+
+
+@pytest.fixture(scope="module")
+def toy(cache) -> dict:
     return lg.identified_geometry(
         (6, 8, 10),
         (6, 8),
@@ -128,3 +132,62 @@ def test_block_geometry_is_one_square_per_corner_beyond_the_last_leader(tmp_path
     assert one[0].rms((0.1,), 0) == pytest.approx(one[1].rms((0.1,), 0), rel=1e-12)
     with pytest.raises(ValueError, match="geometry"):
         lg.corner_objective(8, 1, 1, ["patch"], geometry="cells", **kw)
+
+
+def test_a_failed_carried_size_is_recorded_and_left_out_of_the_rate(toy, cache, monkeypatch):
+    from comparisons.engine import ComparisonError
+
+    def stalls(*args, **kwargs):
+        raise ComparisonError("homogenized (mesh level 0): amg-cg solve did not converge")
+
+    monkeypatch.setattr(lg, "_evaluate", stalls)
+    kw = {"block": lambda L: 1, "u_rel": ls.U_REL, "fits": [("patch",)], "level": 0}
+    res = lg.identified_geometry((6, 8, 10), (6, 8), (1,), cache=cache, rate=ls._rate, **kw)
+    rows = res["orders"]["1"]["patch"]
+    assert "did not converge" in rows["errors"]["10"]
+    assert rows["rms"][2] is None and rows["level"][2] is None
+    assert rows["rms"][:2] == toy["orders"]["1"]["patch"]["rms"][:2]  # cached fits, unchanged
+    assert rows["rate_rms"] == pytest.approx(ls._rate([6, 8], rows["rms"][:2]))
+    lat = {"sizes": [6, 8, 10], "orders": {}, "identified": {"leaders": res}}
+    [(_, fig)] = bench_figures({"lattice": lat})  # the gap is drawn, not a crash
+    assert len(fig.axes) == 2
+
+
+def test_a_row_whose_rms_still_moves_is_measured_on_the_next_level(toy, cache):
+    kw = {"block": lambda L: 1, "u_rel": ls.U_REL, "fits": [("patch",)], "level": 0}
+    base = toy["orders"]["1"]["patch"]
+    moved = [abs(f - r) / f for r, f in zip(base["rms"], base["rms_finer"], strict=True)]
+    assert base["moved"] == pytest.approx(moved) and min(moved) > 0
+    # one fitted size, so no fit level is chosen: only the rows' measuring level moves
+    one = lg.identified_geometry((6, 8, 10), (6,), (1,), cache=cache, rate=ls._rate, **kw)
+    one = one["orders"]["1"]["patch"]
+    assert one["level"] == [0, 0, 0]
+    # a threshold below every move: each row goes one level up, then stops at max_level
+    res = lg.identified_geometry((6, 8, 10), (6,), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=0.0, max_level=2, **kw)  # fmt: skip
+    rows = res["orders"]["1"]["patch"]
+    assert rows["level"] == [1, 1, 1]
+    assert rows["parameters"] == one["parameters"]  # the geometry is not refitted
+    assert rows["rms"] == pytest.approx(one["rms_finer"], rel=1e-12)
+    obj = lg.corner_objective(10, 1, 1, ["patch"], geometry="leaders", u_rel=ls.U_REL,
+                              tolerance=1e-3, cache=cache)  # fmt: skip
+    assert rows["rms_finer"][2] == pytest.approx(obj.rms((rows["parameters"]["patch"][2],), 2))
+    # a threshold above every move keeps the fit's level
+    res = lg.identified_geometry((6, 8, 10), (6,), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=max(one["moved"]) * 1.01, max_level=2, **kw)  # fmt: skip
+    assert res["orders"]["1"]["patch"]["level"] == [0, 0, 0]
+
+
+def test_a_size_whose_carried_geometry_still_moves_is_fitted_on_the_next_level(toy, cache):
+    from comparisons.identify import fit
+
+    kw = {"block": lambda L: 1, "u_rel": ls.U_REL, "fits": [("patch",)], "level": 0}
+    res = lg.identified_geometry((6, 8), (6, 8), (1,), cache=cache, rate=ls._rate,
+                                 rms_move=0.0, max_level=2, **kw)  # fmt: skip
+    patch = res["orders"]["1"]["patch"]["parameters"]["patch"]
+    base = toy["orders"]["1"]["patch"]["parameters"]["patch"]
+    assert patch[0] == base[0]  # the first size: nothing carried yet, the given level
+    obj = lg.corner_objective(8, 1, 1, ["patch"], geometry="leaders", u_rel=ls.U_REL,
+                              tolerance=1e-3, cache=cache)  # fmt: skip
+    assert patch[1] == pytest.approx(fit(obj, level=1).parameters["patch"], abs=1e-12)
+    assert abs(patch[1] - base[1]) > 1e-6  # which is not the level-0 fit
