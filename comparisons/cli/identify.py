@@ -17,7 +17,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
             "Fit parameters of one continuum model to the direct discrete equilibrium of a "
             "static SCENE by minimising rms/U of u_D - u_C at the lattice nodes: a coarse "
             "grid, then bounded least squares, then re-optimised profiles with the interval "
-            "where rms stays within 1%% of its best. Writes DIR/identify.json and "
+            "where rms stays within 1 % of its best. Writes DIR/identify.json and "
             "DIR/profiles.png. FE solutions are cached, so a rerun is fast."
         ),
     )
