@@ -40,12 +40,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     from ..io import check_output_dir
     from ..progress import progress
-    from ..studies import run_bench, write_bench
+    from ..studies import BenchError, load_bench, merge_bench, run_bench, write_bench
 
     config = "tiny" if args.tiny else "quick" if args.quick else "full"
     out = check_output_dir(args.out)
     with progress("bench", None, quiet=args.quiet) as bar:
         doc = run_bench(config=config, only=args.only, progress=bar)
+    if args.only and (out / "bench.json").is_file():
+        try:  # the folder's other sections stay (an unreadable file is replaced)
+            doc = merge_bench(load_bench(out), doc)
+        except BenchError as e:
+            print(f"centroid-fe: {e}; writing this run's sections only", file=sys.stderr)
     write_bench(doc, out, plots=not args.no_plots)
     if not args.quiet:
         for key, value in doc["highlights"].items():

@@ -50,7 +50,15 @@ from ._bench_config import BenchConfig, BenchError, parse_only
 from ._bench_plots import bench_figures
 from ._bench_sections import RUNNERS
 
-__all__ = ["BENCH_FILE", "run_bench", "highlights", "write_bench", "load_bench", "plot_bench"]
+__all__ = [
+    "BENCH_FILE",
+    "run_bench",
+    "highlights",
+    "merge_bench",
+    "write_bench",
+    "load_bench",
+    "plot_bench",
+]
 
 log = logging.getLogger(__name__)
 
@@ -117,6 +125,35 @@ def run_bench(
     doc["seconds"]["total"] = time.perf_counter() - t_all
     doc["highlights"] = highlights(doc)
     return doc
+
+
+def merge_bench(earlier: dict, doc: dict) -> dict:
+    """``doc`` (a run of some sections) with the sections only ``earlier`` has.
+
+    ``bench --only X`` must not lose the other sections of the folder's
+    bench.json. A section taken from ``earlier`` keeps its numbers and its
+    seconds, and ``kept`` records the date of the run that measured it; a
+    section of another configuration (full, quick, tiny) is not mixed in.
+    """
+    if earlier.get("config") != doc.get("config"):
+        return doc
+    out = dict(doc)
+    out["seconds"] = dict(doc["seconds"])
+    kept = {k: v for k, v in (earlier.get("kept") or {}).items() if k not in doc["sections"]}
+    sections = list(doc["sections"])
+    for name in earlier.get("sections", []):
+        if name in sections or earlier.get(name) is None or name not in RUNNERS:
+            continue
+        sections.append(name)
+        out[name] = earlier[name]
+        if name in earlier.get("seconds", {}):
+            out["seconds"][name] = earlier["seconds"][name]
+        kept.setdefault(name, earlier.get("created", ""))
+    out["sections"] = [n for n in RUNNERS if n in sections]
+    if kept:
+        out["kept"] = kept
+    out["highlights"] = highlights(out)
+    return out
 
 
 def highlights(doc: dict) -> dict:

@@ -255,3 +255,24 @@ def test_sigterm_during_the_write_leaves_no_file_and_no_directory(tmp_path, monk
         "centroid-fe: terminated (SIGTERM); nothing was written"
     ]
     assert list(tmp_path.iterdir()) == []  # no temporary, no directory the run created
+
+
+def test_only_some_sections_keep_the_folders_other_sections(doc):
+    """`bench --only X` re-measures X and keeps what the folder's bench.json had."""
+    from comparisons.studies import merge_bench
+
+    earlier = dict(doc, created="2026-01-01T00:00:00+0000")
+    new = {k: v for k, v in doc.items() if k not in ("kernel", "fe", "claim", "needs")}
+    new = dict(new, sections=["lattice"], seconds={"lattice": 1.0, "total": 1.0})
+    merged = merge_bench(earlier, new)
+    assert merged["sections"] == ["kernel", "fe", "lattice", "claim", "needs"]
+    assert merged["lattice"] is new["lattice"] and merged["kernel"] == doc["kernel"]
+    assert merged["kept"] == {
+        n: "2026-01-01T00:00:00+0000" for n in ("kernel", "fe", "claim", "needs")
+    }
+    assert merged["seconds"]["lattice"] == 1.0
+    assert set(merged["highlights"]) == set(doc["highlights"])
+    # another configuration is never mixed in; a re-measured section is no longer "kept"
+    assert merge_bench(dict(earlier, config="other"), new) is new
+    again = merge_bench(merged, dict(merged, sections=["kernel"], kept=None))
+    assert "kernel" not in again["kept"] and "fe" in again["kept"]
