@@ -48,7 +48,6 @@ from ._rules import (
     stencil_sign_rule,
 )
 from ._shapes import (
-    defects,
     fe_field,
     grid,
     leader_positions,
@@ -56,6 +55,7 @@ from ._shapes import (
     scale,
     shape_error_rows,
 )
+from ._vertex import local_measures
 
 __all__ = ["identified_section", "stencil_numbers", "LATTICES"]
 
@@ -124,14 +124,25 @@ def _fits(ctx: ReportContext, scene: Any, plan: dict, caches: tuple, *, sg: bool
     return out
 
 
-def _vertex_defect(scene: Any, f: Fit | None, u: np.ndarray | None = None) -> float | None:
+def _vertex_local(
+    scene: Any, f: Fit | None, u: np.ndarray | None = None
+) -> dict[str, float] | None:
+    """The local convexity measures at the pulled vertex of a displacement (None: not computed).
+
+    The same measures as the Fig 4/5 (b) section's, so that its rule is re-judged as it
+    judges there: turning angles at boundary nodes 1-3 and the local-hull defect.
+    """
     if f is None and u is None:
         return None
     pts = scene.model.lattice.reference()
     disp = f.u if u is None else u
     x = pts + np.asarray(disp).reshape(pts.shape)
-    vtx = x[leader_ranks(scene)[0]]
-    return defects(x, vtx, scene.model.lattice.a)[0]
+    return local_measures(x, leader_ranks(scene)[0], scene.model.lattice.a)
+
+
+def _hull(m: dict[str, float] | None) -> float | None:
+    """The local-hull defect of a set of local measures (the number the text quotes)."""
+    return None if m is None else float(m["hull_defect"])
 
 
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")
@@ -153,16 +164,18 @@ def identified_section(ctx: ReportContext) -> Section:
 
     # -- the claims, at the scene's parameters and at the identified ones
     c5f, c5s = ctx.compare(s5f), ctx.compare(s5s)
-    d_scene = {
-        "fni": _vertex_defect(s5f, None, c5f.u_discrete),
-        "sni": _vertex_defect(s5s, None, c5s.u_discrete),
-        "cauchy": _vertex_defect(s5f, None, c5f.u_models.get("cauchy")),
-        "sg": _vertex_defect(s5s, None, c5s.u_models.get("second_gradient")),
+    m_scene = {
+        "fni": _vertex_local(s5f, None, c5f.u_discrete),
+        "sni": _vertex_local(s5s, None, c5s.u_discrete),
+        "cauchy": _vertex_local(s5f, None, c5f.u_models.get("cauchy")),
+        "sg": _vertex_local(s5s, None, c5s.u_models.get("second_gradient")),
     }
-    pull_scene = static_pull_rule(d_scene["fni"], d_scene["sni"], d_scene["cauchy"], d_scene["sg"])
-    d_id = {"cauchy": _vertex_defect(s5f, f5["FNI"]["cauchy"])}
-    d_id["sg"] = _vertex_defect(s5s, f5["SNI"]["second_gradient"])
-    pull_id = static_pull_rule(d_scene["fni"], d_scene["sni"], d_id["cauchy"], d_id["sg"])
+    pull_scene = static_pull_rule(m_scene["fni"], m_scene["sni"], m_scene["cauchy"], m_scene["sg"])
+    m_id = {"cauchy": _vertex_local(s5f, f5["FNI"]["cauchy"])}
+    m_id["sg"] = _vertex_local(s5s, f5["SNI"]["second_gradient"])
+    pull_id = static_pull_rule(m_scene["fni"], m_scene["sni"], m_id["cauchy"], m_id["sg"])
+    d_scene = {k: _hull(m) for k, m in m_scene.items()}  # local-hull defects, units of a
+    d_id = {k: _hull(m) for k, m in m_id.items()}
     # at the scene's parameters: the Fig 8 section's own comparison (its FE level and numbers)
     cf, cs = ctx.compare(ctx.scene("fig8-fni")), ctx.compare(ctx.scene("fig8-sni"))
     _, rms_scene = shape_error_rows(cf, cs, scale(cf, ctx.scene("fig8-fni")), "fig8")
@@ -287,8 +300,9 @@ def identified_section(ctx: ReportContext) -> Section:
                 "Claims at the scene's parameters and at the identified ones",
                 ["claim", "at the scene's parameters", "at the identified ones"],
                 claim_rows,
-                note="Convexity defects within the vertex radius of the Fig 4/5 (b) section; "
-                "the lattices' own defects are those of that section.",
+                note="Convexity judged as in the Fig 4/5 (b) section, on the local measures at "
+                "the pulled vertex (a re-entrant turn at boundary nodes 1-3 and the local-hull "
+                "defect, quoted in units of a); the lattices' measures are those of that section.",
             ),
             Table(
                 "Identified continuum parameters (rms / U of u_D - u_C at the lattice nodes)",
