@@ -503,7 +503,13 @@ def test_export_writes_nodal_values(tmp_path):
 
 
 def test_small_length_approaches_solve_cauchy():
-    """Bar pulled between two held ends, nu = 0.3: second gradient -> Cauchy P2 as l -> 0."""
+    """Bar pulled between two held ends, nu = 0.3: second gradient -> Cauchy P2 as l -> 0.
+
+    The meshes are the coarsest at which they play no part: at these points P2
+    at level 2 differs from level 3 by 9e-6 U and Argyris at level 0 from level
+    1 by under 7e-7 U, while the distances to Cauchy are 1.4e-2, 6.3e-3 and
+    2.5e-3 U for l = 0.2, 0.1, 0.05 (the effect of l is 300 times the mesh's).
+    """
     from continuum.cauchy import solve_cauchy
 
     dom = Rectangle(0.0, 2.0, 0.0, 1.0)
@@ -511,11 +517,11 @@ def test_small_length_approaches_solve_cauchy():
         dom, (EdgeLoad("left", clamped=False), EdgeLoad("right", (0.1, 0.0), clamped=False))
     )
     mat = Material(poisson=0.3)
-    ref = solve_cauchy(prob, mat, degree=2, mesh=square_mesh(prob, level=3, h0=0.25))
+    ref = solve_cauchy(prob, mat, degree=2, mesh=square_mesh(prob, level=2, h0=0.25))
     xs, ys = np.meshgrid(np.linspace(0.3, 1.7, 8), np.linspace(0.2, 0.8, 4))
     pts = np.column_stack((xs.ravel(), ys.ravel()))
     u_ref = ref.evaluate(pts)
-    mesh = square_mesh(prob, level=1, h0=0.25)
+    mesh = square_mesh(prob, level=0, h0=0.25)
     diffs = []
     for length in (0.2, 0.1, 0.05):
         sol = solve_gradient(prob, Material(poisson=0.3, length=length), mesh=mesh)
