@@ -189,6 +189,10 @@ def test_sigterm_mid_study_keeps_the_finished_cases_and_nothing_else(tmp_path):
         assert proc.poll() is None, proc.stderr.read()
         assert time.monotonic() < deadline, "the first case did not finish in time"
         time.sleep(0.05)
+    # The file appears at its rename, and the writer drops a signal that lands during
+    # its renames (the write it would stop is complete); a loaded machine can keep the
+    # child there for a moment. The second case runs for seconds: signal inside it.
+    time.sleep(1.0)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, err

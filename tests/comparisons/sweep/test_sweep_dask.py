@@ -334,6 +334,10 @@ def test_sigterm_stops_the_cluster_and_keeps_finished_rows(tmp_path):
     while not (out / "sweep.csv").exists() and proc.poll() is None:
         assert time.monotonic() < deadline, "the sweep never finished a point"
         time.sleep(0.05)
+    # sweep.csv appears at its rename, and the writer drops a signal that lands during
+    # its renames; a loaded machine can keep the client there for a moment, so signal
+    # a little later, with most of the 40 points still to run.
+    time.sleep(0.5)
     children = psutil.Process(proc.pid).children(recursive=True)
     assert children  # the local cluster's nanny and worker processes
     proc.send_signal(signal.SIGTERM)
