@@ -56,8 +56,8 @@ def test_every_json_output_carries_provenance(tmp_path, argv, name):
     assert len(doc["provenance"]["scene"]) == 64
 
 
-def test_metrics_json_carries_provenance(tmp_path, monkeypatch):
-    monkeypatch.setenv("CENTROID_FE_CACHE", str(tmp_path / "cache"))
+def test_metrics_json_carries_provenance(tmp_path, monkeypatch, shared_fe_cache):
+    monkeypatch.setenv("CENTROID_FE_CACHE", str(shared_fe_cache))
     out = tmp_path / "cmp"
     assert main(["compare", "fig5-static-fni", "--out", str(out), "--quiet", "--no-figures"]) == 0
     doc = json.loads((out / "metrics.json").read_text())

@@ -13,14 +13,14 @@ from comparisons.studies._check import default_baseline_path
 
 
 @pytest.fixture(scope="module")
-def fig8(tmp_path_factory):
+def fig8(tmp_path_factory, shared_fe_cache):
     """One fig8-fni comparison per format (the FE cache makes the later ones cheap)."""
-    root = tmp_path_factory.mktemp("fmt")
-    return root
+    return tmp_path_factory.mktemp("fmt"), shared_fe_cache
 
 
-def _compare(root, fmt, capsys, monkeypatch):
-    monkeypatch.setenv("CENTROID_FE_CACHE", str(root / "cache"))
+def _compare(fig8, fmt, capsys, monkeypatch):
+    root, cache = fig8
+    monkeypatch.setenv("CENTROID_FE_CACHE", str(cache))
     out = root / fmt
     code = main(["compare", "fig8-fni", "--out", str(out), "--no-figures", "--format", fmt])
     assert code == 0

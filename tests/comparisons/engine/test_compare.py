@@ -294,7 +294,7 @@ def test_fe_tolerance_drives_the_refinement(tmp_path, cache):
     assert hi["converged"] and lo["converged"]
 
 
-def test_cauchy_loses_convexity_near_the_pulled_vertex_second_gradient_much_less(tmp_path):
+def test_cauchy_loses_convexity_near_the_pulled_vertex_second_gradient_much_less(shared_fe_cache):
     """The continuum half of the paper's Fig 4/5 claim, on the static vertex scene.
 
     Measured (levels 0/1, radius 3 a): Cauchy 0.1489 a, second gradient 0.0398 a (FE error
@@ -307,7 +307,7 @@ def test_cauchy_loses_convexity_near_the_pulled_vertex_second_gradient_much_less
     doc["continuum"].update(models=["cauchy", "second_gradient"], refine=0)
     doc["continuum"].pop("tolerance", None)
     sc = parse_scene(doc, source=base.source)
-    cmp = C.compare_scene(sc, cache=FECache(tmp_path / "fe"))
+    cmp = C.compare_scene(sc, cache=FECache(shared_fe_cache))
     models = cmp.metrics["models"]
     near = {n: m["convexity_defect_near"]["11,11"] for n, m in models.items()}
     err = {n: m["error"]["convexity_defect_near"]["11,11"] for n, m in models.items()}

@@ -19,9 +19,9 @@ from comparisons.studies._noise import (
 
 
 @pytest.fixture(scope="module")
-def fe_dir(tmp_path_factory):
-    """One FE cache for the module: the first check solves, later ones read it."""
-    return tmp_path_factory.mktemp("fe-cache")
+def fe_dir(shared_fe_cache):
+    """The session's FE cache: a check solves what no earlier test did, later ones read it."""
+    return shared_fe_cache
 
 
 @pytest.fixture(scope="module")

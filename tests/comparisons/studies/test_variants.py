@@ -25,9 +25,12 @@ def test_every_reading_is_measured_with_its_diffusivity(rows):
         assert {"turn_x1", "turn_y3", "turn_min", "hull_defect"} <= set(r["static"])
 
 
-def test_static_measure_is_the_one_compare_reports(rows, tmp_path):
+def test_static_measure_is_the_one_compare_reports(rows, shared_fe_cache):
     """One implementation: the study and metrics.json give the same local-hull defect."""
-    cmp = compare_scene(load_scene("fig5-static-fni"), models=["cauchy"], cache=False)
+    from comparisons.engine._cache import FECache
+
+    cache = FECache(shared_fe_cache)
+    cmp = compare_scene(load_scene("fig5-static-fni"), models=["cauchy"], cache=cache)
     local = cmp.metrics["discrete"]["local"]["11,11"]
     fni = rows[0]["static"]
     assert fni["hull_defect"] == pytest.approx(local["hull_defect"], rel=1e-9)
