@@ -31,7 +31,9 @@ def _fe(metrics):
 
 
 @pytest.fixture(scope="module")
-def three():
+def three(shared_fe_cache):
+    from comparisons.engine._cache import FECache
+
     doc = load_scene("fig5-static-fni").raw
     leaders = json.loads(json.dumps(doc["leaders"]))
     leaders[1]["motion"]["velocity"] = [0.02, 0.02]  # twice the load on twice the lattice
@@ -42,7 +44,8 @@ def three():
             "similar", "fig5-static-fni", overrides={"lattice": A2, "leaders": leaders}
         ),
     }
-    return {k: _fe(case_metrics(c, cache=False)) for k, c in cases.items()}
+    cache = FECache(shared_fe_cache)  # a1 and a2 are cases of the check's fast subset
+    return {k: _fe(case_metrics(c, cache=cache)) for k, c in cases.items()}
 
 
 def test_a_similar_scene_twice_as_large_has_the_same_values_units_and_tolerances(three):
