@@ -40,6 +40,7 @@ from ._grid import (
 )
 from ._histories import (
     energy_figure,
+    mark_events,
     stretched_exponential,
 )
 from ._lattice import (
@@ -109,6 +110,7 @@ __all__ = [
     "finish_axes",
     "grid_layout",
     "energy_figure",
+    "mark_events",
     "stretched_exponential",
     "LEADER_GID",
     "draw_lattice",

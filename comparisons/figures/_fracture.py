@@ -28,7 +28,7 @@ import numpy as np
 
 from ._data import Series
 from ._grid import lattice_bonds, new_figure
-from ._histories import energy_figure
+from ._histories import energy_figure, mark_events
 from ._lattice import draw_lattice
 from ._style import COLORS, FIG_SQUARE, FIG_WIDE
 
@@ -342,17 +342,7 @@ def crack_history_figure(history: Any, *, markers: Mapping[str, float] | None = 
     tw.spines["right"].set_visible(True)
     tw.plot(t, history.length, color=COLORS["discrete"], label=f"crack length from {history.side}")
     tw.set_ylabel("crack length / a")
-    for name, step in (markers or {}).items():
-        ax.axvline(step, color=COLORS["reference"], lw=0.8, ls=":")
-        ax.annotate(
-            name,
-            (step, 1.0),
-            xycoords=("data", "axes fraction"),
-            xytext=(3, -10),
-            textcoords="offset points",
-            fontsize=7.5,
-            color="#555555",
-        )
+    mark_events(ax, markers or {})
     h1, _ = ax.get_legend_handles_labels()
     h2, _ = tw.get_legend_handles_labels()
     _legend_below(fig, h1 + h2)

@@ -6,8 +6,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,7 +18,22 @@ from ._style import COLORS, FIG_SQUARE
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-__all__ = ["energy_figure", "stretched_exponential"]
+__all__ = ["energy_figure", "mark_events", "stretched_exponential"]
+
+
+def mark_events(ax: Any, markers: Mapping[str, float]) -> None:
+    """A dotted vertical line and a small label at each named time step (stop, split, ...)."""
+    for name, step in markers.items():
+        ax.axvline(step, color=COLORS["reference"], lw=0.8, ls=":")
+        ax.annotate(
+            name,
+            (step, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, -10),
+            textcoords="offset points",
+            fontsize=7.5,
+            color="#555555",
+        )
 
 
 def stretched_exponential(t: np.ndarray, a: float, b: float) -> np.ndarray:
@@ -104,17 +119,7 @@ def energy_figure(
                     lw=0.8,
                     alpha=0.6,
                 )
-        for name, step in s.markers.items():
-            ax.axvline(step, color=COLORS["reference"], lw=0.8, ls=":")
-            ax.annotate(
-                name,
-                (step, 1.0),
-                xycoords=("data", "axes fraction"),
-                xytext=(3, -10),
-                textcoords="offset points",
-                fontsize=7.5,
-                color="#555555",
-            )
+        mark_events(ax, s.markers)
     if log:
         ax.set_yscale("log")
     if xlog:
