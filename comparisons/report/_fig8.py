@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..figures import MODEL_LABELS, ErrorMap, Panel, errormap_figure, panels_figure
+from ..figures import MODEL_LABELS, ErrorMap, errormap_figure, panels_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
 from ._rules import SHAPE_RMS_OK, overlay_rule
-from ._shapes import fe_field, grid, lattice_kind, leader_positions, scale, shape_error_rows
+from ._shapes import fe_panel, lattice_kind, leader_positions, scale, shape_error_rows
 
 __all__ = ["fig8_overlay"]
 
@@ -25,18 +25,10 @@ def fig8_overlay(ctx: ReportContext) -> Section:
     match = {"fig8-fni": "cauchy", "fig8-sni": "second_gradient"}
     panels, rows = [], []
     for scene, cmp in ((sf, cf), (ss, cs)):
-        xd = grid(cmp, cmp.u_discrete)
         kind = lattice_kind(scene.model.lattice.r)
         m = match[scene.name]
         if m in cmp.u_models:
-            panels.append(
-                Panel(
-                    f"{kind} on {MODEL_LABELS[m]}",
-                    positions=xd,
-                    field=fe_field(cmp, m),
-                    leaders=leader_positions(scene, xd),
-                )
-            )
+            panels.append(fe_panel(f"{kind} on {MODEL_LABELS[m]}", scene, cmp, m))
     shape_rows, best = shape_error_rows(cf, cs, U, "fig8-fni and fig8-sni")
     emap = errormap_figure(_error_maps(sf, cf, cs, U), ncols=3)
     rows.extend(shape_rows)

@@ -49,7 +49,7 @@ from ._rules import (
     stencil_sign_rule,
 )
 from ._shapes import (
-    fe_field,
+    fe_panel,
     grid,
     leader_positions,
     leader_ranks,
@@ -397,12 +397,7 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
         lead = leader_positions(scene, xd)
         if paper in cmp.u_models:
             panels.append(
-                Panel(
-                    f"{kind} on {MODEL_LABELS[paper]} (scene's parameters)",
-                    positions=xd,
-                    field=fe_field(cmp, paper),
-                    leaders=lead,
-                )
+                fe_panel(f"{kind} on {MODEL_LABELS[paper]} (scene's parameters)", scene, cmp, paper)
             )
         best = closest_rule({m: f.rms for m, f in fits[kind].items()}, paper)["closest"]
         fb = fits[kind][best]

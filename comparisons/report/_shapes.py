@@ -12,10 +12,11 @@ from typing import Any
 import numpy as np
 
 from ..engine import Comparison, boundary_loop, convexity_defect, hausdorff, max_error, rms_error
-from ..figures import MODEL_LABELS, FEField, grid_shape
+from ..figures import MODEL_LABELS, FEField, Panel, grid_shape
 from ._context import NEAR_RADIUS
 
 __all__ = [
+    "fe_panel",
     "leader_ranks",
     "leader_positions",
     "final_displacement",
@@ -84,6 +85,13 @@ def fe_field(cmp: Comparison, name: str) -> FEField:
     if fe is not None and fe.mesh_points is not None:
         return FEField(fe.mesh_points, fe.mesh_triangles, fe.mesh_u, label=name)
     return FEField.from_grid(cmp.points, cmp.u_models[name], label=name)
+
+
+def fe_panel(title: str, scene: Any, cmp: Comparison, name: str) -> Panel:
+    """A panel of the discrete equilibrium over model ``name``'s FE field, leaders marked."""
+    xd = grid(cmp, cmp.u_discrete)
+    lead = leader_positions(scene, xd)
+    return Panel(title, positions=xd, field=fe_field(cmp, name), leaders=lead)
 
 
 def fe_error(
