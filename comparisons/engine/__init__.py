@@ -44,6 +44,7 @@ from ._griffith import (
 )
 from ._local import (
     NODES,
+    ROUNDOFF,
     local_convexity,
     local_polygon,
     turning_angles,
@@ -131,6 +132,7 @@ __all__ = [
     "griffith_table",
     "griffith_for_model",
     "NODES",
+    "ROUNDOFF",
     "turning_angles",
     "local_convexity",
     "local_polygon",

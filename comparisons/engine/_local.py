@@ -12,7 +12,8 @@ vertex (a lattice corner), :func:`local_convexity` gives
   the outgoing boundary segment, positive for a left (convex) turn, negative
   for a re-entrant one, 0 on a straight edge;
 * the **local-hull defect**: the convexity defect of the polygon made of the
-  vertex and its :data:`NODES` boundary nodes on each side, in units of ``a``.
+  vertex and its :data:`NODES` boundary nodes on each side, in units of ``a``;
+  below :data:`ROUNDOFF` it is the round-off of a straight side and is 0.
 
 The edges are named by the axis they run along from the vertex (``x`` or
 ``y``), so ``turn_x1`` is the turning angle at the first node along the edge
@@ -26,10 +27,13 @@ import numpy as np
 
 from ._metrics import MetricError, convexity_defect
 
-__all__ = ["NODES", "turning_angles", "local_convexity", "local_polygon"]
+__all__ = ["NODES", "ROUNDOFF", "turning_angles", "local_convexity", "local_polygon"]
 
 #: boundary nodes on each side of the vertex that the local measures look at
 NODES = 3
+
+#: a local-hull defect below this (units of a) is the round-off of a straight side: 0
+ROUNDOFF = 1e-12
 
 
 def turning_angles(polygon: np.ndarray) -> np.ndarray:
@@ -85,5 +89,6 @@ def local_convexity(
         for n in range(1, nodes + 1):
             out[f"turn_{axis}{n}"] = float(turn[(v + sign * n) % m])
     out["turn_min"] = min(out.values())
-    out["hull_defect"] = convexity_defect(local_polygon(p, v, nodes), unit=a)
+    hull = convexity_defect(local_polygon(p, v, nodes), unit=a)
+    out["hull_defect"] = hull if hull >= ROUNDOFF else 0.0
     return out

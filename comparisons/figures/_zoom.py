@@ -24,7 +24,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..engine import NODES, ConvexityDefect, convexity_witness, local_convexity, local_polygon
+from ..engine import (
+    NODES,
+    ROUNDOFF,
+    ConvexityDefect,
+    convexity_witness,
+    local_convexity,
+    local_polygon,
+)
 from ._data import ZoomPanel
 from ._grid import PlotError, grid_layout, new_figure
 from ._lattice import draw_leaders
@@ -62,14 +69,9 @@ def defect_label(defect: float) -> str:
     return f"defect {defect:.3g} a"
 
 
-#: A local-hull defect below this (units of a) is round-off of a straight side: printed as 0.
-ROUNDOFF = 1e-12
-
-
 def local_label(measures: dict[str, float]) -> str:
     """How the local measures are printed on a figure: smallest turn, local-hull defect."""
     hull = measures["hull_defect"]
-    hull = 0.0 if hull < ROUNDOFF else hull
     return f"min turn {measures['turn_min']:.3g}\u00b0, local hull {hull:.3g} a"
 
 

@@ -40,7 +40,6 @@ from ._identified_text import (
     word,
 )
 from ._rules import (
-    ROUNDOFF,
     SHAPE_RMS_OK,
     closest_rule,
     gradient_helps_rule,
@@ -142,15 +141,8 @@ def _vertex_local(
 
 
 def _hull(m: dict[str, float] | None) -> float | None:
-    """The local-hull defect of a set of local measures (the number the text quotes).
-
-    Below :data:`ROUNDOFF` it is a straight side's round-off and is quoted as 0, as
-    the rules count it.
-    """
-    if m is None:
-        return None
-    d = float(m["hull_defect"])
-    return d if d >= ROUNDOFF else 0.0
+    """The local-hull defect of a set of local measures (the number the text quotes)."""
+    return None if m is None else float(m["hull_defect"])
 
 
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from ..engine import ROUNDOFF  # a local-hull defect below it is already 0
+
 __all__ = [
     "Verdict",
     "CONVEXITY_FACTOR",
@@ -70,8 +72,6 @@ CONVEXITY_FACTOR = 2.0
 DEFECT_FLOOR = 1e-3
 #: A boundary turns re-entrant near a vertex if some turning angle is below minus this (degrees).
 REFLEX_DEG = 1.0
-#: A local-hull defect below this (units of a) is round-off of a convex boundary: zero.
-ROUNDOFF = 1e-12
 #: Energy ratio below which a relaxation counts as complete (DEE -> 0).
 RELAXED = 1e-8
 #: "Not instantly": the DEE needs more than this many steps after release to drop to 1 %.
@@ -165,7 +165,6 @@ def convexity_rule(first: Mapping[str, float], second: Mapping[str, float]) -> V
     """
     t1, d1 = _local(first)
     t2, d2 = _local(second)
-    d1, d2 = (d if d >= ROUNDOFF else 0.0 for d in (d1, d2))  # a straight side is convex
     r1, r2 = reflex(first), reflex(second)
     q = ratio(d1, d2)
     holds = bool(r1 and d1 > DEFECT_FLOOR and (not r2 or q >= CONVEXITY_FACTOR))

@@ -18,7 +18,6 @@ import numpy as np
 from ..engine import boundary_loop
 from ..figures import ZoomPanel
 from ..studies import VARIANTS, local_at_vertex
-from ._rules import ROUNDOFF
 
 __all__ = [
     "LOCAL_COLUMNS",
@@ -52,14 +51,9 @@ def local_measures(x: np.ndarray, vertex: tuple[int, ...], a: float) -> dict[str
 
 
 def local_cells(m: dict[str, float]) -> list[float]:
-    """Turn at nodes 1, 2, 3 (the smaller of the two edges), smallest turn, local-hull defect.
-
-    A local-hull defect below :data:`ROUNDOFF` (round-off of a straight side) is 0,
-    as the rules and the figures count it.
-    """
+    """Turn at nodes 1, 2, 3 (the smaller of the two edges), smallest turn, local-hull defect."""
     turns = [min(m[f"turn_x{n}"], m[f"turn_y{n}"]) for n in (1, 2, 3)]
-    hull = m["hull_defect"]
-    return [*turns, m["turn_min"], 0.0 if hull < ROUNDOFF else hull]
+    return [*turns, m["turn_min"], m["hull_defect"]]
 
 
 def local_error(cmp: Any, name: str, vertex: tuple[int, ...]) -> float | None:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from comparisons.engine._local import local_convexity, local_polygon, turning_angles
-from comparisons.engine._metrics import MetricError, boundary_loop
+from comparisons.engine._metrics import MetricError, boundary_loop, convexity_defect
 
 
 def square(n=8, a=1.0):
@@ -64,3 +64,20 @@ def test_too_short_a_loop_is_refused():
     ref, loop = square(n=2)
     with pytest.raises(MetricError, match="at least 9"):
         local_convexity(ref[loop], ref[loop], 0)
+
+
+def test_a_straight_sides_round_off_is_reported_as_zero_and_a_real_dent_is_not():
+    """Below ROUNDOFF a local-hull defect is the round-off of a straight side: 0, for the
+    tables, the rules and the figures alike (one place decides)."""
+    from comparisons.engine import ROUNDOFF
+
+    ref, loop = square()
+    poly = ref[loop].astype(float) + [10.3, 7.7]  # away from 0, so that ulp noise moves it
+    rng = np.random.default_rng(1)
+    noisy = poly * (1.0 + rng.integers(-4, 5, poly.shape) * np.finfo(float).eps)
+    raw = convexity_defect(local_polygon(noisy, 0, 3), unit=1.0)
+    assert 0.0 < raw < ROUNDOFF  # the hull of the noisy straight sides is not exactly convex
+    assert local_convexity(noisy, poly, 0)["hull_defect"] == 0.0
+    dented = poly.copy()
+    dented[1] += [0.0, 10 * ROUNDOFF]  # node 1 pushed inwards, just above round-off
+    assert local_convexity(dented, poly, 0)["hull_defect"] >= ROUNDOFF

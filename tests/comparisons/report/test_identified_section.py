@@ -300,11 +300,3 @@ def test_gradient_text_for_an_interior_and_a_boundary_optimum() -> None:
     )
     assert "no real l matches; prediction agrees" in text
 
-
-def test_a_straight_sides_round_off_is_quoted_as_zero() -> None:
-    """The re-judged Fig 4/5 (b) text quotes the local-hull defect as the rules count it."""
-    from comparisons.report import _identified
-
-    assert _identified._hull(None) is None
-    assert _identified._hull({"turn_min": 0.0, "hull_defect": 1.78e-15}) == 0.0
-    assert _identified._hull({"turn_min": -3.0, "hull_defect": 0.0249}) == 0.0249

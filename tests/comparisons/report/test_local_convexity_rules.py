@@ -81,6 +81,7 @@ def test_matched_speed_rule_tells_a_speed_effect_from_a_contrast() -> None:
     assert not none.holds and not none["equal_contrast"]  # nothing to survive
 
 
-def test_round_off_defect_counts_as_convex() -> None:
-    v = R.convexity_rule(m(-2.4, 0.025), m(-0.2, 1.8e-15))  # a straight second-gradient side
+def test_a_straight_second_order_side_counts_as_convex() -> None:
+    # the engine reports a straight side's round-off as 0 (test_local_convexity)
+    v = R.convexity_rule(m(-2.4, 0.025), m(-0.2, 0.0))
     assert v.holds and v["second"] == 0.0 and v["ratio"] == math.inf
