@@ -111,7 +111,8 @@ class Prefetcher:
 
     def done(self, scene: Any) -> None:
         """Mark ``scene``'s comparison finished (a later build prefetches nothing for it)."""
-        self.store.put(self._key(scene), {"done": np.ones(1)}, {"scene": scene.name})
+        if not self.finished_before(scene):  # a warm build reads the mark, never rewrites it
+            self.store.put(self._key(scene), {"done": np.ones(1)}, {"scene": scene.name})
 
     def close(self) -> None:
         """Stop the helper; comparisons not started are dropped."""

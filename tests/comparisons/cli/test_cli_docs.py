@@ -43,3 +43,11 @@ def test_global_options_are_documented():
     for a in parser._actions:
         for s in a.option_strings:
             assert f"`{s}`" in text, s
+
+
+def test_no_help_text_prints_a_format_escape():
+    """A description is printed as it is written: '1%%' would reach the user as '1%%'."""
+    _, verbs = _subparsers()
+    for name, sub in verbs.items():
+        text = sub.format_help()
+        assert "%%" not in text and "%(" not in text, name

@@ -99,3 +99,16 @@ def test_a_prefetched_comparison_gives_the_numbers_of_an_unprefetched_one(tmp_pa
     assert got.u_models.keys() == alone.u_models.keys()
     for m, u in alone.u_models.items():
         np.testing.assert_array_equal(got.u_models[m], u)
+
+
+def test_a_warm_build_does_not_rewrite_the_mark(tmp_path):
+    ctx = _ctx(tmp_path)
+    scene = ctx.scene("fig5-static-fni")
+    pre = Prefetcher(ctx.cache_dir)
+    pre.done(scene)
+    path = pre.store.path(pre._key(scene))
+    before = path.stat().st_mtime_ns
+    path.touch()  # a rewrite would give a new modification time
+    touched = path.stat().st_mtime_ns
+    Prefetcher(ctx.cache_dir).done(scene)
+    assert path.stat().st_mtime_ns == touched and touched >= before
