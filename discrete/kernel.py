@@ -50,8 +50,12 @@ STATUS_DONE = 0
 STATUS_EQUILIBRIUM = 1
 STATUS_NONFINITE = 2
 
+# The small helpers below are plain compiled functions, not inlined by numba
+# (``inline="always"``): LLVM inlines them where it pays, the kernel runs as fast
+# (``centroid-fe bench --only kernel``), and compiling the kernel takes about half
+# as long (a cold report spends that compile before its first section).
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _centroid_rows(xs, c, k, row_off, row_len, inv):
     acc = 0.0
     for r in range(row_off.size):
@@ -62,7 +66,7 @@ def _centroid_rows(xs, c, k, row_off, row_len, inv):
     return acc * inv
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _centroid_slots(xs, c, k, rk, slot_off, slot_w, slot_vec, intact, is_true, rho, inv):
     acc = 0.0
     xk = xs[c, k]
@@ -75,7 +79,7 @@ def _centroid_slots(xs, c, k, rk, slot_off, slot_w, slot_vec, intact, is_true, r
     return acc * inv
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _centroid_weighted(xs, c, k, slot_off, slot_w, inv):
     acc = 0.0
     for s in range(slot_off.size):
@@ -155,7 +159,7 @@ def _write_back(xs, order, lo, hi, tmp, track):
     return guard, move
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _dist2(xs, k, q):
     d = xs.shape[0]
     if d == 2:
