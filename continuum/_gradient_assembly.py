@@ -3,13 +3,20 @@
 The local part and the one-length gradient part are Lamé energies of ``u`` and
 of each ``d_k u``, assembled as one batched product (:func:`lame_blocks`);
 Mindlin's form II contracts the full strain gradient ``k_ijk`` with
-:func:`~continuum._mindlin.mindlin_matrix`.  Quadrature ``intorder=8``
+:func:`~continuum._mindlin.mindlin_matrix`.  Without body force the one-length
+stiffness is also split as ``K(l) = K0 + l^2 K1`` (:func:`lame_split_stiffness`):
+``K0`` the Lamé energy of ``u``, ``K1`` the sum of those of ``d_x u`` and
+``d_y u``, on one shared sparsity structure; :func:`one_length_stiffness` keeps
+the parts of the last mesh and material (a one-entry memo keyed by content), so
+that a new length on that mesh costs no assembly.  Quadrature ``intorder=8``
 integrates the degree-8 integrand ``grad u . grad v`` of quintic elements
 exactly on straight triangles.
 """
 
 from __future__ import annotations
 
+import hashlib
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -19,7 +26,13 @@ import scipy.sparse as sp
 from ._mindlin import check_mindlin, kappa_index, mindlin_matrix
 from .problem import Material
 
-__all__ = ["gradient_stiffness", "lame_blocks"]
+__all__ = [
+    "gradient_stiffness",
+    "lame_blocks",
+    "lame_split_stiffness",
+    "one_length_stiffness",
+    "clear_stiffness_memo",
+]
 
 #: triangles per assembly chunk (bounds the memory of the basis tables)
 _CHUNK = 2048
@@ -85,6 +98,18 @@ def _local_matrices(
     return K
 
 
+def _local_split(
+    tab: np.ndarray, dx: np.ndarray, lam: float, mu: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Local ``K0`` (Lamé energy of ``u``) and ``K1`` (of ``d_x u`` plus ``d_y u``)."""
+    K0 = lame_blocks(np.stack((tab[1], tab[2]), axis=-1), dx, lam, mu)
+    # d_k(phi) has gradient hess[:, k]; the two fields are stacked as quadrature points
+    G0 = np.stack((tab[3], tab[4]), axis=-1)
+    G1 = np.stack((tab[4], tab[5]), axis=-1)
+    K1 = lame_blocks(np.concatenate((G0, G1), axis=1), np.concatenate((dx, dx), axis=1), lam, mu)
+    return K0, K1
+
+
 def _local_load(tab: np.ndarray, dx: np.ndarray, fvals: np.ndarray) -> np.ndarray:
     """Local load ``(nel, 42)`` of body force values ``fvals`` ``(2, nel, nqp)``."""
     nel, _, nb = tab.shape[1:]
@@ -92,6 +117,11 @@ def _local_load(tab: np.ndarray, dx: np.ndarray, fvals: np.ndarray) -> np.ndarra
     for c in range(2):
         out[:, c::2] = np.einsum("eqa,eq->ea", tab[0], fvals[c] * dx)
     return out
+
+
+def _element_triplets(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """COO rows and columns of local matrices with element DOFs ``d`` ``(42, nel)``."""
+    return np.repeat(d.T, d.shape[0], axis=1).ravel(), np.tile(d.T, (1, d.shape[0])).ravel()
 
 
 def gradient_stiffness(
@@ -148,8 +178,9 @@ def gradient_stiffness(
         dx = np.abs(mapping.detDF(X, tind=tind)) * W[None, :]
         Ke = _local_matrices(tab, dx, lam, mu, length, mindlin)
         d = dofs[:, tind]
-        rows.append(np.repeat(d.T, d.shape[0], axis=1).ravel())
-        cols.append(np.tile(d.T, (1, d.shape[0])).ravel())
+        r, c = _element_triplets(d)
+        rows.append(r)
+        cols.append(c)
         vals.append(Ke.ravel())
         if body_force is not None:
             x = mapping.F(X, tind=tind)
@@ -161,3 +192,108 @@ def gradient_stiffness(
         shape=(basis.N, basis.N),
     ).tocsr()
     return K, f
+
+
+def lame_split_stiffness(
+    basis: Any, material: Material, *, intorder: int = 8
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """The two parts of the one-length stiffness ``K(l) = K0 + l^2 K1`` on ``basis``'s mesh.
+
+    ``K0`` is the Lamé energy of ``u`` (``material.lame()``), ``K1`` the sum of
+    the Lamé energies of ``d_x u`` and ``d_y u``; ``l`` is in mesh units.  Both
+    are assembled in one pass: the local values go into one complex COO matrix
+    ``K0 + i K1``, converted to CSR once, so the two parts have the same
+    ``indices`` and ``indptr`` arrays (shared, not copied) and the duplicates
+    are summed in the same order as in :func:`gradient_stiffness`.
+
+    Returns
+    -------
+    K0, K1 : (N, N) scipy.sparse.csr_matrix
+        Share their ``indices`` and ``indptr``: treat them as read-only.
+    """
+    from skfem.quadrature import get_quadrature
+
+    lam, mu = material.lame()
+    elem = basis.elem.elem
+    mapping = basis.mapping
+    X, W = get_quadrature(elem.refdom, intorder)
+    nel = basis.mesh.t.shape[1]
+    dofs = basis.element_dofs
+    rows, cols, vals = [], [], []
+    for start in range(0, nel, _CHUNK):
+        tind = np.arange(start, min(nel, start + _CHUNK))
+        tab = elem.tables(mapping, X, tind)
+        dx = np.abs(mapping.detDF(X, tind=tind)) * W[None, :]
+        K0e, K1e = _local_split(tab, dx, lam, mu)
+        r, c = _element_triplets(dofs[:, tind])
+        rows.append(r)
+        cols.append(c)
+        v = np.empty(K0e.size, dtype=complex)
+        v.real = K0e.ravel()
+        v.imag = K1e.ravel()
+        vals.append(v)
+    Kc = sp.coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(basis.N, basis.N),
+    ).tocsr()
+    parts = tuple(
+        sp.csr_matrix((np.ascontiguousarray(data), Kc.indices, Kc.indptr), shape=Kc.shape)
+        for data in (Kc.data.real, Kc.data.imag)
+    )
+    return parts[0], parts[1]
+
+
+# ---------------------------------------------------------------------------
+# one-entry memo of the split one-length stiffness
+# ---------------------------------------------------------------------------
+#: ``(key, K0, K1)`` of the last one-length assembly without body force, or None
+_SPLIT_MEMO: tuple[tuple, sp.csr_matrix, sp.csr_matrix] | None = None
+_SPLIT_LOCK = threading.Lock()
+
+
+def clear_stiffness_memo() -> None:
+    """Forget the memoised stiffness parts (the next one-length solve assembles)."""
+    global _SPLIT_MEMO
+    with _SPLIT_LOCK:
+        _SPLIT_MEMO = None
+
+
+def _memo_key(mmesh: Any, lam: float, mu: float, intorder: int, local: bool) -> tuple:
+    """Content key of a split assembly: the mapped mesh's ``p`` and ``t``, material, quadrature."""
+    h = hashlib.sha256()
+    for a in (mmesh.p, mmesh.t):
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype.str}{a.shape};".encode())
+        h.update(a.tobytes())
+    return (h.hexdigest(), float(lam), float(mu), int(intorder), bool(local))
+
+
+def one_length_stiffness(
+    basis: Any, mmesh: Any, material: Material, length: float, intorder: int, local: bool
+) -> tuple[sp.csr_matrix, bool]:
+    """One-length stiffness ``K0 + length^2 K1`` on ``basis``'s mesh, and whether the memo hit.
+
+    The parts come from the one-entry memo when its key (the content of
+    ``mmesh.p`` and ``mmesh.t``, ``lam``, ``mu``, ``intorder``, ``local``, the
+    DOF count) matches, else from :func:`lame_split_stiffness`, which then
+    replaces the entry.  ``mmesh`` is the mesh of ``basis`` and ``local`` the
+    monomial choice of its element; ``length`` is in mesh units.  The sum is
+    formed the same way on a hit and a miss, so the result does not depend on it.
+    """
+    global _SPLIT_MEMO
+    lam, mu = material.lame()
+    key = (*_memo_key(mmesh, lam, mu, intorder, local), int(basis.N))
+    with _SPLIT_LOCK:
+        memo = _SPLIT_MEMO
+    hit = memo is not None and memo[0] == key
+    if hit:
+        _, K0, K1 = memo
+    else:
+        K0, K1 = lame_split_stiffness(basis, material, intorder=intorder)
+        with _SPLIT_LOCK:
+            _SPLIT_MEMO = (key, K0, K1)
+    # own index arrays: the memoised parts share theirs and must stay untouched
+    K = sp.csr_matrix(
+        (K0.data + length**2 * K1.data, K0.indices.copy(), K0.indptr.copy()), shape=K0.shape
+    )
+    return K, hit

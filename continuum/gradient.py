@@ -39,6 +39,11 @@ Two properties of scikit-fem's Argyris element are handled here:
     the element also uses element-local monomials (``local_monomials=True``),
     which removes the floor the global basis hits there.
 
+Repeated solves on one mesh: without body force the one-length stiffness is
+always built as ``K0 + l^2 K1`` from parts memoised for the last mesh and
+material (:func:`~continuum._gradient_assembly.one_length_stiffness`), so a
+solve with another length on that mesh does no assembly.
+
 Boundary conditions act on the Argyris DOFs (:mod:`continuum._gradient_bc`).
 The work is split by job: the constants of form II in :mod:`continuum._mindlin`,
 the mapped and refined meshes in :mod:`continuum._gradient_mesh`, the stiffness
@@ -56,7 +61,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ._gradient_assembly import gradient_stiffness
+from ._gradient_assembly import clear_stiffness_memo, gradient_stiffness, one_length_stiffness
 from ._gradient_bc import gradient_dirichlet
 from ._gradient_mesh import mapped_mesh, new_basis, refine_towards, singular_points
 from ._mindlin import mindlin_matrix, one_length_constants
@@ -73,6 +78,7 @@ __all__ = [
     "gradient_stiffness",
     "mindlin_matrix",
     "RESIDUAL_LIMIT",
+    "clear_stiffness_memo",
 ]
 
 log = logging.getLogger(__name__)
@@ -84,8 +90,14 @@ RESIDUAL_LIMIT = 1e-8
 # ---------------------------------------------------------------------------
 # linear solve
 # ---------------------------------------------------------------------------
-def _solve_reduced(A: sp.csr_matrix, b: np.ndarray) -> tuple[np.ndarray, dict]:
-    """Direct solve of the SPD reduced system with Jacobi scaling and diagnostics."""
+def _solve_reduced(
+    A: sp.csr_matrix, b: np.ndarray, *, condition: bool = True
+) -> tuple[np.ndarray, dict]:
+    """Direct solve of the SPD reduced system with Jacobi scaling and diagnostics.
+
+    ``condition=False`` skips the 1-norm condition estimate (several extra LU
+    solves); ``info["condition"]`` is then None.  The residual is always checked.
+    """
     diag = A.diagonal()
     if np.any(~np.isfinite(diag)) or np.any(diag <= 0):
         raise ContinuumError(
@@ -106,12 +118,13 @@ def _solve_reduced(A: sp.csr_matrix, b: np.ndarray) -> tuple[np.ndarray, dict]:
     x = s * ys
     bnorm = np.linalg.norm(b)
     res = np.linalg.norm(A @ x - b) / bnorm if bnorm > 0 else float(np.linalg.norm(A @ x))
-    inv = spla.LinearOperator(As.shape, matvec=lu.solve, rmatvec=lu.solve, dtype=float)
-    try:
-        cond = float(spla.norm(As, 1) * spla.onenormest(inv))
-    except Exception as err:  # noqa: BLE001 - a diagnostic must not kill the solve
-        log.warning("condition estimate failed: %s", err)
-        cond = None
+    cond = None
+    if condition:
+        inv = spla.LinearOperator(As.shape, matvec=lu.solve, rmatvec=lu.solve, dtype=float)
+        try:
+            cond = float(spla.norm(As, 1) * spla.onenormest(inv))
+        except Exception as err:  # noqa: BLE001 - a diagnostic must not kill the solve
+            log.warning("condition estimate failed: %s", err)
     return x, {"residual": float(res), "condition": cond, "nnz_lu": int(lu.L.nnz + lu.U.nnz)}
 
 
@@ -130,6 +143,7 @@ def solve_gradient(
     local_monomials: bool = True,
     corner_refinement: int = 6,
     corner_radius: float = 2.0,
+    condition: bool = True,
 ) -> Solution:
     """Solve the strain-gradient problem with vector Argyris elements.
 
@@ -167,6 +181,10 @@ def solve_gradient(
         the opposed-corner problem (``l = 1``) level 0 with 6 passes of radius
         2 has a lattice-node error of 7e-5 U (against a 1.6e5-DOF mesh),
         level 0 without them 4e-3 U, level 2 without them 1.1e-3 U.
+    condition : bool
+        Estimate the condition number of the reduced system (several extra LU
+        solves); ``False`` leaves ``info["condition"]`` None.  The residual is
+        checked either way.
 
     Returns
     -------
@@ -175,7 +193,9 @@ def solve_gradient(
         (``origin``, ``length_scale``, ``displacement_scale`` give the map);
         ``energy`` = ``1/2 u.K u`` in physical units; ``info`` holds
         ``residual``, ``condition`` (1-norm estimate of the Jacobi-scaled
-        reduced matrix), ``solver`` and the DOF counts.
+        reduced matrix, None when not estimated), ``solver``, the DOF counts
+        and ``stiffness_memo`` (whether the one-length stiffness parts came
+        from the memo; None for form II and body-force solves).
 
     Raises
     ------
@@ -229,9 +249,16 @@ def solve_gradient(
         def f_mapped(x: np.ndarray, y: np.ndarray) -> np.ndarray:
             return scale * np.asarray(body_force(centre[0] + scale * x, centre[1] + scale * y))
 
-    K, f = gradient_stiffness(
-        basis, material, length=length, mindlin=mindlin, body_force=f_mapped, intorder=intorder
-    )
+    memo_hit = None
+    if mindlin is None and f_mapped is None:
+        K, memo_hit = one_length_stiffness(
+            basis, mmesh, material, length, intorder, local_monomials
+        )
+        f = np.zeros(basis.N)
+    else:
+        K, f = gradient_stiffness(
+            basis, material, length=length, mindlin=mindlin, body_force=f_mapped, intorder=intorder
+        )
     D, uD = gradient_dirichlet(basis, problem, centre, scale)
     timings["assembly"] = time.perf_counter() - t0
 
@@ -241,14 +268,16 @@ def solve_gradient(
     free = np.setdiff1d(np.arange(basis.N), D)
     Kf = K[free]
     b = f[free] - Kf[:, D] @ uD
-    x, info = _solve_reduced(Kf[:, free].tocsr(), b)
+    x, info = _solve_reduced(Kf[:, free].tocsr(), b, condition=condition)
     u[free] = x
     timings["solve"] = time.perf_counter() - t0
     if not (np.isfinite(info["residual"]) and info["residual"] <= RESIDUAL_LIMIT):
+        cond = info["condition"]
+        cond_text = "condition not estimated" if cond is None else f"condition estimate {cond:.3g}"
         raise ContinuumError(
             f"second-gradient solve rejected: relative residual {info['residual']:.3g} > "
-            f"{RESIDUAL_LIMIT:g} (condition estimate {info['condition']}); the mesh is too "
-            "fine or badly graded for the Argyris basis"
+            f"{RESIDUAL_LIMIT:g} ({cond_text}); the mesh is too fine or badly graded for the "
+            "Argyris basis"
         )
     if not np.all(np.isfinite(u)):
         raise ContinuumError("second-gradient solve produced NaN/inf")
@@ -261,6 +290,7 @@ def solve_gradient(
         fixed_dofs=int(len(D)),
         free_dofs=int(len(free)),
         triangles=int(mmesh.t.shape[1]),
+        stiffness_memo=memo_hit,
     )
     log.info(
         "second gradient: %d DOFs, %d triangles, residual %.2g, condition %.2g, %.2fs",
@@ -311,6 +341,7 @@ register_model(
         "local_monomials",
         "corner_refinement",
         "corner_radius",
+        "condition",
     ),
     max_level=2,
     estimate=_size,
