@@ -19,6 +19,7 @@ import numpy as np
 
 from ..engine import RunRecord, cache_root, cached_run
 from ..errors import UserError
+from ._prefetch import compare_job
 
 __all__ = [
     "ReportError",
@@ -221,7 +222,7 @@ class ReportContext:
         self._scenes: dict[str, Any] = {}
         self._compare: dict[str, Any] = {}
         self.timings: dict[str, float] = {}
-        #: comparisons solved ahead in a helper process (see :mod:`._prefetch`), or None
+        #: FE work done ahead in a helper process (see :mod:`._prefetch`), or None
         self.prefetch: Any = None
 
     # -- scenes
@@ -308,7 +309,7 @@ class ReportContext:
             self.status(f"{scene.name}: discrete equilibrium + FE models")
             t0 = time.perf_counter()
             if self.prefetch is not None:
-                self.prefetch.wait(scene)
+                self.prefetch.wait(scene.name)
             kw: dict[str, Any] = {}
             if not self.config.use_cache:
                 kw["cache"] = False
@@ -316,7 +317,7 @@ class ReportContext:
                 warnings.simplefilter("ignore", RuntimeWarning)
                 self._compare[scene.name] = _compare.compare_scene(scene, **kw)
             if self.prefetch is not None:
-                self.prefetch.done(scene)
+                self.prefetch.done(scene.name, compare_job(scene).key)
             self.timings[f"compare {scene.name}"] = time.perf_counter() - t0
         return self._compare[scene.name]
 

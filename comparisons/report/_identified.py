@@ -11,12 +11,13 @@ all: its fourth-order coefficient against Mindlin's ``+l^2``.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Any
 
 import numpy as np
 
-from ..engine import FECache, Store
+from ..engine import FECache, Store, content_key
 from ..figures import (
     MODEL_LABELS,
     ErrorMap,
@@ -26,7 +27,16 @@ from ..figures import (
     length_profile_figure,
     panels_figure,
 )
-from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ..provenance import scene_hash, source_hash
+from ._context import (
+    Figure,
+    ReportConfig,
+    ReportContext,
+    Section,
+    Table,
+    fmt,
+    register_section,
+)
 from ._identified_fits import LENGTHS, REDUCED_LEVEL, TINY_LENGTHS, Fit, fit_model, scan_length
 from ._identified_fits import identify_command as command
 from ._identified_text import (
@@ -39,6 +49,7 @@ from ._identified_text import (
     why_text,
     word,
 )
+from ._prefetch import Job, register_jobs
 from ._rules import (
     SHAPE_RMS_OK,
     closest_rule,
@@ -145,22 +156,82 @@ def _hull(m: dict[str, float] | None) -> float | None:
     return None if m is None else float(m["hull_defect"])
 
 
+def _jobs(ctx: ReportContext) -> list[tuple[str, bool, bool]]:
+    """``(scene, second gradient, Cauchy)`` of every scene fitted, in the helper's order."""
+    plan = _plan(ctx)
+    out = [
+        (LATTICES[kind][0], kind != "FNI" or plan["sg_for_fni"], True) for kind in plan["lattices"]
+    ]
+    return out + [("fig5-static-fni", False, True), ("fig5-static-sni", True, False)]
+
+
+def _job_name(scene: str) -> str:
+    return f"identify {scene}"
+
+
+def _caches(ctx: ReportContext) -> tuple[FECache, Store]:
+    return (
+        FECache(ctx.cache_dir, enabled=ctx.config.use_cache),
+        Store("identified", ctx.cache_dir, enabled=ctx.config.use_cache),
+    )
+
+
+def _fit_job(config: ReportConfig, scene: str, sg: bool, cauchy: bool) -> None:
+    """In the helper: one scene's fits, for their side effect (the filled caches)."""
+    ctx = ReportContext(config)
+    _fits(ctx, ctx.scene(scene), _plan(ctx), _caches(ctx), sg=sg, cauchy=cauchy)
+
+
+def _job(ctx: ReportContext, scene: str, sg: bool, cauchy: bool) -> Job:
+    """The helper's job of one scene's fits; its mark is keyed by all they depend on."""
+    config = dataclasses.replace(ctx.config, cache_dir=ctx.cache_dir, progress=False)
+    key = content_key(
+        "continuum",
+        job="identify",
+        scene=scene_hash(ctx.scene(scene).raw),
+        plan=_plan(ctx),
+        sg=sg,
+        cauchy=cauchy,
+        level=REDUCED_LEVEL,
+        discrete=source_hash("discrete"),
+        comparisons=source_hash("comparisons"),
+    )
+    return Job(_job_name(scene), _fit_job, (config, scene, sg, cauchy), key)
+
+
+def _section_jobs(ctx: ReportContext) -> list[Job]:
+    return [_job(ctx, *j) for j in _jobs(ctx)]
+
+
+register_jobs("Identified continua", _section_jobs)
+
+
+def _fit_all(ctx: ReportContext) -> dict[str, dict[str, Fit]]:
+    """``{scene: {model: Fit}}`` of every job, the helper's share read from the caches.
+
+    The helper (if any) takes the jobs from the front of its queue; taken here from
+    the back, the section and the helper meet in the middle instead of waiting for
+    each other.
+    """
+    plan, caches = _plan(ctx), _caches(ctx)
+    done: dict[str, dict[str, Fit]] = {}
+    for scene, sg, cauchy in reversed(_jobs(ctx)):
+        if ctx.prefetch is not None:
+            ctx.prefetch.wait(_job_name(scene))
+        done[scene] = _fits(ctx, ctx.scene(scene), plan, caches, sg=sg, cauchy=cauchy)
+        if ctx.prefetch is not None:
+            ctx.prefetch.done(_job_name(scene), _job(ctx, scene, sg, cauchy).key)
+    return done
+
+
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")
 def identified_section(ctx: ReportContext) -> Section:
     t_start = time.perf_counter()
     plan = _plan(ctx)
-    cache = FECache(ctx.cache_dir, enabled=ctx.config.use_cache)
-    store = Store("identified", ctx.cache_dir, enabled=ctx.config.use_cache)
-    fits: dict[str, dict[str, Fit]] = {}
-    for kind in plan["lattices"]:
-        scene = ctx.scene(LATTICES[kind][0])
-        sg = kind != "FNI" or plan["sg_for_fni"]
-        fits[kind] = _fits(ctx, scene, plan, (cache, store), sg=sg, cauchy=True)
+    done = _fit_all(ctx)
+    fits = {kind: done[LATTICES[kind][0]] for kind in plan["lattices"]}
     s5f, s5s = ctx.scene("fig5-static-fni"), ctx.scene("fig5-static-sni")
-    f5 = {
-        "FNI": _fits(ctx, s5f, plan, (cache, store), sg=False, cauchy=True),
-        "SNI": _fits(ctx, s5s, plan, (cache, store), sg=True, cauchy=False),
-    }
+    f5 = {"FNI": done[s5f.name], "SNI": done[s5s.name]}
 
     # -- the claims, at the scene's parameters and at the identified ones
     c5f, c5s = ctx.compare(s5f), ctx.compare(s5s)

@@ -1,16 +1,24 @@
-"""Cold builds: the slowest FE comparisons solved in a helper process ahead of need.
+"""Cold builds: the slowest FE work of a report done in a helper process ahead of need.
 
-On an empty cache most of a report's time goes into a few FE comparisons (the
-Argyris second-gradient solves of the static vertex pull and of Fig 8) while the
-first sections, which need none of them, spend theirs compiling and stepping the
-lattice. A :class:`Prefetcher` hands those comparisons to one helper process at
-the start of the build; it fills the on-disk caches, and the section that needs
-a comparison waits for it and then reads the cached solves. Nothing is taken
-from the helper but the caches it filled: the section computes its own
-comparison, so a helper that fails or is killed costs time, never a result.
+On an empty cache most of a report's time goes into FE work that needs no
+compiled lattice kernel: the Argyris second-gradient comparisons of the static
+vertex pull and of Fig 8, and the identification fits of the identified-continua
+section (all of their lattices are solved by the direct equilibrium). The first
+sections meanwhile spend their time compiling and stepping the lattice. A
+:class:`Prefetcher` queues that work as named *jobs* for one helper process at
+the start of the build; a job fills the on-disk caches, and the section that
+needs it waits for it and then reads the cached results. Nothing is taken from
+the helper but the caches it filled: the section computes its own result, so a
+helper that fails or is killed costs time, never a result.
 
-A comparison the report has finished before (same scene, same code) is marked in
-the cache, and a warm build starts no helper at all.
+The queue is shared work, not a reservation: the helper takes jobs from the
+front, one at a time, and a section that reaches a job the helper has not
+started takes it off the queue and does it itself. A section with several jobs
+asks for them from the back of the queue, so that it and the helper work
+towards each other instead of on the same job.
+
+A job the report has finished before (same inputs, same code) is marked in the
+cache, and a warm build starts no helper at all.
 """
 
 from __future__ import annotations
@@ -18,29 +26,54 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import threading
 import warnings
-from collections.abc import Iterable
+from collections import deque
+from collections.abc import Callable, Iterable
 from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..engine import Store, content_key
 
-__all__ = ["PREFETCH", "Prefetcher"]
+__all__ = ["PREFETCH", "Job", "Prefetcher", "compare_job", "register_jobs"]
 
 log = logging.getLogger(__name__)
 
 #: ``(scene, section title prefix)`` of the comparisons worth solving ahead (the
-#: second-gradient ones, 20-30 s each cold; the others take 1-3 s), in the order
+#: second-gradient ones, 5-30 s each cold; the others take 1-3 s), in the order
 #: the sections need them; only those of the sections being built are prefetched.
 PREFETCH: tuple[tuple[str, str], ...] = (
     ("fig5-static-sni", "Fig 4/5 (b)"),
     ("fig8-sni", "Fig 8"),
 )
 
-#: Cache namespace of the "this comparison was finished" marks.
+#: Cache namespace of the "this job was finished" marks.
 NAMESPACE = "report-compared"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One piece of work for the helper.
+
+    Attributes
+    ----------
+    name : str
+        What the section asks for (unique in a build).
+    fn : callable
+        A module-level function (it is pickled to the helper); called as ``fn(*args)``
+        for its side effect, the filled caches.
+    args : tuple
+    key : str
+        Cache key of the job's "finished" mark: everything its result depends on.
+    """
+
+    name: str
+    fn: Callable[..., Any]
+    args: tuple
+    key: str
 
 
 def _warm(scene: Any) -> None:
@@ -52,6 +85,22 @@ def _warm(scene: Any) -> None:
         compare_scene(scene)
 
 
+def compare_job(scene: Any) -> Job:
+    """The job of ``compare_scene(scene)``, named by the scene (as the context asks for it)."""
+    key = content_key("continuum", model=scene.model, run=scene.run, continuum=scene.continuum)
+    return Job(scene.name, _warm, (scene,), key)
+
+
+#: ``(section title prefix, jobs(ctx) -> list of Job)`` registered by section modules
+_JOB_SOURCES: list[tuple[str, Callable[[Any], list[Job]]]] = []
+
+
+def register_jobs(section: str, jobs: Callable[[Any], list[Job]]) -> None:
+    """Let the section whose title starts with ``section`` queue ``jobs(ctx)`` for the helper."""
+    _JOB_SOURCES[:] = [s for s in _JOB_SOURCES if s[0] != section]
+    _JOB_SOURCES.append((section, jobs))
+
+
 def _cores() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -60,7 +109,7 @@ def _cores() -> int:
 
 
 class Prefetcher:
-    """Comparisons solved ahead in one helper process.
+    """Jobs done ahead in one helper process, one at a time, front of the queue first.
 
     Parameters
     ----------
@@ -71,55 +120,90 @@ class Prefetcher:
     def __init__(self, root: Any, *, enabled: bool = True) -> None:
         self.store = Store(NAMESPACE, root, enabled=enabled)
         self.enabled = enabled
-        self._futures: dict[str, Future] = {}
+        self._lock = threading.Lock()
+        self._queue: deque[Job] = deque()
+        self._running: tuple[Job, Future] | None = None
+        self._keys: dict[str, str] = {}  # job name -> mark key, for done()
         self._pool: ProcessPoolExecutor | None = None
 
-    @staticmethod
-    def _key(scene: Any) -> str:
-        return content_key("continuum", model=scene.model, run=scene.run, continuum=scene.continuum)
+    def finished_before(self, job: Job) -> bool:
+        """Whether this job was finished by an earlier build (marked in the cache)."""
+        return self.store.get(job.key) is not None
 
-    def finished_before(self, scene: Any) -> bool:
-        """Whether this comparison was finished by an earlier build (marked in the cache)."""
-        return self.store.get(self._key(scene)) is not None
-
-    def start(self, scenes: Iterable[Any]) -> list[str]:
-        """Submit the comparisons of ``scenes`` not finished before; returns their names."""
+    def start(self, jobs: Iterable[Job]) -> list[str]:
+        """Queue the jobs not finished before; returns their names."""
         if not self.enabled:
             return []
-        todo = [s for s in scenes if not self.finished_before(s)]
-        for scene in todo:
+        todo = [j for j in jobs if not self.finished_before(j)]
+        with self._lock:
+            for job in todo:
+                self._keys[job.name] = job.key
+                self._queue.append(job)
+        self._next()
+        return [j.name for j in todo if self.enabled]
+
+    def _next(self, _done: Future | None = None) -> None:
+        """Hand the front job to the helper when it is free (also its done-callback)."""
+        with self._lock:
+            if _done is not None and self._running is not None and self._running[1] is _done:
+                self._running = None
+            if self._running is not None or not self._queue or not self.enabled:
+                return
+            job = self._queue.popleft()
             try:
                 if self._pool is None:
                     mp = multiprocessing.get_context("forkserver")
                     self._pool = ProcessPoolExecutor(max_workers=1, mp_context=mp)
-                self._futures[scene.name] = self._pool.submit(_warm, scene)
-            except Exception as e:  # noqa: BLE001 - no helper: the sections solve it themselves
+                fut = self._pool.submit(job.fn, *job.args)
+            except Exception as e:  # noqa: BLE001 - no helper: the sections do it themselves
                 log.info("prefetch unavailable (%s: %s)", type(e).__name__, e)
                 self.enabled = False
-                break
-        return [s.name for s in todo if s.name in self._futures]
+                self._queue.clear()
+                return
+            self._running = (job, fut)
+        fut.add_done_callback(self._next)
 
-    def wait(self, scene: Any) -> None:
-        """Wait for the helper's work on ``scene`` (if any); its errors are the section's."""
-        fut = self._futures.pop(scene.name, None)
-        if fut is None or fut.cancel():  # not started yet: the section is as quick alone
+    def queued(self) -> list[str]:
+        """Names of the jobs not handed to the helper yet, front first."""
+        with self._lock:
+            return [j.name for j in self._queue]
+
+    def wait(self, name: str) -> None:
+        """Before doing job ``name``: take it back if the helper has not started it, else
+        wait for the helper's work (its errors are the section's to meet)."""
+        with self._lock:
+            for job in self._queue:
+                if job.name == name:
+                    self._queue.remove(job)
+                    return
+            running = self._running
+        if running is None or running[0].name != name:
             return
         try:
-            fut.result()
-        except Exception as e:  # noqa: BLE001 - the section's own comparison reports it
-            log.info("prefetch of %s failed (%s: %s)", scene.name, type(e).__name__, e)
+            running[1].result()
+        except Exception as e:  # noqa: BLE001 - the section's own computation reports it
+            log.info("prefetch of %s failed (%s: %s)", name, type(e).__name__, e)
 
-    def done(self, scene: Any) -> None:
-        """Mark ``scene``'s comparison finished (a later build prefetches nothing for it)."""
-        if not self.finished_before(scene):  # a warm build reads the mark, never rewrites it
-            self.store.put(self._key(scene), {"done": np.ones(1)}, {"scene": scene.name})
+    def done(self, name: str, key: str | None = None) -> None:
+        """Mark job ``name`` finished (a later build queues nothing for it).
+
+        ``key`` is the job's mark key when it was never queued (a build whose
+        helper was not started still marks what it finished).
+        """
+        key = key if key is not None else self._keys.get(name)
+        if key is None:
+            return
+        if self.store.get(key) is None:  # a warm build reads the mark, never rewrites it
+            self.store.put(key, {"done": np.ones(1)}, {"job": name})
 
     def close(self) -> None:
-        """Stop the helper; comparisons not started are dropped."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
-        self._futures.clear()
+        """Stop the helper; jobs not started are dropped."""
+        with self._lock:
+            self._queue.clear()
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+        self._running = None
 
     @classmethod
     def for_build(cls, ctx: Any, titles: Iterable[str]) -> Prefetcher:
@@ -127,7 +211,16 @@ class Prefetcher:
         titles = list(titles)
         workers = ctx.config.workers if ctx.config.workers is not None else _cores()
         pre = cls(ctx.cache_dir, enabled=ctx.config.use_cache and workers > 1)
-        wanted = [n for n, sec in PREFETCH if any(t.startswith(sec) for t in titles)]
-        if pre.enabled and wanted:
-            pre.start(ctx.scene(n) for n in wanted)
+        if not pre.enabled:
+            return pre
+        jobs = [
+            compare_job(ctx.scene(n))
+            for n, sec in PREFETCH
+            if any(t.startswith(sec) for t in titles)
+        ]
+        for sec, source in _JOB_SOURCES:
+            if any(t.startswith(sec) for t in titles):
+                jobs += source(ctx)
+        if jobs:
+            pre.start(jobs)
         return pre
