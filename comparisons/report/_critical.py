@@ -1,9 +1,10 @@
-"""The critical-threshold study of the fracture sections (Fig 18), cached by content.
+"""The critical-threshold searches of the fracture sections, cached by content.
 
 Bisection of the critical threshold to 1e-4, a refined bisection, and the
-plateau study near it take minutes at full size, so the result is kept as JSON
-under the cache root, keyed by the model's content hash and the study's
-settings, and recomputed when the entry is missing, stale or damaged.
+plateau study near it (Fig 18) take minutes at full size, and even the Fig 14/15
+bisection is a dozen runs, so each result is kept as JSON under the cache root,
+keyed by the model's content hash and the search's settings, and recomputed
+when the entry is missing, stale or damaged.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 
 from ._context import ReportContext
 
-__all__ = ["critical_study", "digits", "STUDY_ARRAYS"]
+__all__ = ["critical_search", "critical_study", "digits", "STUDY_ARRAYS"]
 
 #: The array fields of a plateau study, stored as lists.
 STUDY_ARRAYS = ("delta", "thresholds", "t_open", "duration", "split_step")
@@ -31,10 +32,63 @@ STUDY_ARRAYS = ("delta", "thresholds", "t_open", "duration", "split_step")
 STABLE_ABOVE, SPLITTING_BELOW = 1.18, 1.1761
 
 
+def _read(ctx: ReportContext, path: Any) -> dict | None:
+    """The cached JSON document at ``path``, or None (no cache, missing, unreadable)."""
+    if not (ctx.config.use_cache and path.exists()):
+        return None
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        ctx.status(f"ignoring cache entry {path.name}: {e}")
+        return None
+
+
+def _write(ctx: ReportContext, path: Any, doc: dict) -> None:
+    """Store ``doc`` at ``path`` atomically; a read-only cache only costs time."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(doc))  # inf/nan allowed: Python's json reads them back
+        os.replace(tmp, path)
+    except OSError as e:
+        ctx.status(f"cannot cache {path.name} ({e})")
+
+
+def _search(d: dict) -> Any:
+    from discrete.crack_study import CriticalSearch
+
+    d = dict(d)
+    d["evaluations"] = tuple(
+        (float(s), bool(sp), None if st is None else int(st)) for s, sp, st in d["evaluations"]
+    )
+    return CriticalSearch(**d)
+
+
+def critical_search(
+    ctx: ReportContext, model: Any, *, stable: float, splitting: float, steps: int, tol: float
+) -> Any:
+    """:func:`discrete.crack_study.critical_threshold` of ``model``, cached as JSON by content."""
+    from discrete.crack_study import critical_threshold
+
+    from ..engine import model_key
+
+    settings = {"stable": stable, "splitting": splitting, "steps": steps, "tol": tol}
+    key = model_key(model, kind="critical-search", **settings)
+    path = ctx.cache_dir / "fracture" / f"{key}.json"
+    doc = _read(ctx, path)
+    if doc is not None:
+        try:
+            return _search(doc)
+        except (KeyError, TypeError, ValueError) as e:  # stale or corrupt: recompute
+            ctx.status(f"ignoring cache entry {path.name}: {e}")
+    search = critical_threshold(model, **settings)
+    _write(ctx, path, dataclasses.asdict(search))
+    return search
+
+
 def critical_study(ctx: ReportContext, model: Any, steps: int):
     """Bisection to 1e-4, refined bisection, plateau study; cached as JSON by content hash."""
     from discrete.crack_study import (
-        CriticalSearch,
         GrowthFit,
         PlateauStudy,
         critical_threshold,
@@ -50,9 +104,9 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
     deltas = [1e-4, 1e-6, 1e-8] if tiny else [10.0**-k for k in range(4, 12)]
     key = model_key(model, kind="critical-study", steps=steps, fine_tol=fine_tol, deltas=deltas)
     path = ctx.cache_dir / "fracture" / f"{key}.json"
-    if ctx.config.use_cache and path.exists():
+    d = _read(ctx, path)
+    if d is not None:
         try:
-            d = json.loads(path.read_text())
             fits = [None if f is None else GrowthFit(**f) for f in (d["fit"], d["fit_split"])]
             arr = {k: np.array(d["study"][k], dtype=float) for k in STUDY_ARRAYS}
             study = PlateauStudy(
@@ -62,7 +116,7 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
                 fit=fits[0],
                 fit_split=fits[1],
             )
-            return CriticalSearch(**d["search"]), CriticalSearch(**d["fine"]), study
+            return _search(d["search"]), _search(d["fine"]), study
         except (KeyError, TypeError, ValueError) as e:  # stale or corrupt: recompute
             ctx.status(f"ignoring cache entry {path.name}: {e}")
     ctx.status("fig16-notch: critical threshold by bisection")
@@ -94,13 +148,7 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
         "fit": None if study.fit is None else dataclasses.asdict(study.fit),
         "fit_split": None if study.fit_split is None else dataclasses.asdict(study.fit_split),
     }
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(doc))  # inf/nan allowed: Python's json reads them back
-        os.replace(tmp, path)
-    except OSError as e:  # a read-only cache only costs time
-        ctx.status(f"cannot cache the critical study ({e})")
+    _write(ctx, path, doc)
     return search, fine, study
 
 

@@ -24,7 +24,7 @@ from ..figures import (
     plateau_figure,
 )
 from ._context import NEVER, Figure, ReportContext, Section, Table, fmt, register_section
-from ._critical import critical_study, digits
+from ._critical import critical_search, critical_study, digits
 from ._rules import (
     BALANCE_TOL,
     FLAT,
@@ -270,11 +270,14 @@ def fig14_15(ctx: ReportContext) -> Section:
     rule = crack_outcome_rule(h14.split_step, h15.split_step)
     timing = crack_timing_rule(h14.growth_stopped(), h15.split_step)
     bursts = ", ".join(f"{a}-{b}" for a, b in break_bursts(outcome["steps14"]))
-    from discrete.crack_study import critical_threshold
-
     ctx.status("fig14-crack-stable: critical threshold by bisection")
-    crit = critical_threshold(
-        ctx.scene("fig14-crack-stable").model, stable=1.17, splitting=1.12, steps=2000, tol=1e-4
+    crit = critical_search(
+        ctx,
+        ctx.scene("fig14-crack-stable").model,
+        stable=1.17,
+        splitting=1.12,
+        steps=2000,
+        tol=1e-4,
     )
     slowest = max((st for _, sp, st in crit.evaluations if sp and st is not None), default=None)
     return Section(

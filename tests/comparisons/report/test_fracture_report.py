@@ -121,3 +121,34 @@ def test_no_legend_of_a_fracture_figure_sits_on_data_or_labels(sections):
                     assert not any(lb.overlaps(b) for b in boxes), (name, ax.get_title())
                 seen += 1
     assert seen >= 11  # every figure of the four sections has its legend below
+
+
+def test_the_fig14_critical_search_is_cached_by_content_and_survives_a_damaged_entry(
+    tmp_path, monkeypatch
+):
+    from comparisons.report import _critical
+    from discrete import crack_study
+
+    ctx = ReportContext(ReportConfig(tiny=True, cache_dir=tmp_path / "c", progress=False))
+    model = ctx.scene("fig14-crack-stable").model
+    kw = {"stable": 1.17, "splitting": 1.12, "steps": 400, "tol": 1e-2}
+    runs = []
+    real = crack_study.critical_threshold
+
+    def counted(*a, **k):
+        runs.append(k)
+        return real(*a, **k)
+
+    monkeypatch.setattr(crack_study, "critical_threshold", counted)
+    first = _critical.critical_search(ctx, model, **kw)
+    again = _critical.critical_search(ctx, model, **kw)
+    assert len(runs) == 1 and again == first  # the second one is read, field for field
+    assert first.evaluations and isinstance(first.evaluations, tuple)
+    _critical.critical_search(ctx, model, **{**kw, "tol": 5e-3})  # other settings: other entry
+    assert len(runs) == 2
+    assert len(list((tmp_path / "c" / "fracture").glob("*.json"))) == 2
+    for p in (tmp_path / "c" / "fracture").iterdir():
+        p.write_text("{not json")  # damaged: recomputed, never an error
+    assert _critical.critical_search(ctx, model, **kw) == first and len(runs) == 3
+    off = ReportContext(ReportConfig(tiny=True, cache_dir=tmp_path / "c", use_cache=False))
+    assert _critical.critical_search(off, model, **kw) == first and len(runs) == 4
