@@ -53,6 +53,8 @@ class ReportBuild:
     path : Path
         The PDF written.
     sections : list of Section
+        As built, figures included (they are freed with the build: clearing
+        each figure here would cost most of a second of a warm build).
     pages : int
     source : str
         The Typst source the PDF was compiled from.
@@ -267,7 +269,4 @@ def build_report(
         seconds=time.perf_counter() - t0,
         timings=ctx.timings,
     )
-    for s in sections:
-        for f in s.figures:
-            f.fig.clear()
     return build
