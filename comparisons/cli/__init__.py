@@ -13,7 +13,8 @@ discrete-only ``centroid-fe run`` must not load them (tested).
 ``centroid-fe --version`` prints ``centroid-fe <version>`` (the installed
 distribution's version) and exits 0.
 
-:func:`main` is the only place that turns exceptions into exit codes: a
+:func:`main` is the only place that turns exceptions into exit codes (the
+console script, :func:`entry`, only exits with them): a
 :class:`comparisons.errors.UserError` (e.g. a ``SceneError``) becomes one line
 on stderr, ``centroid-fe: error: <file>: <key>: <problem>``, and its
 ``exit_code`` (2 for bad input); Ctrl-C becomes exit code 130. SIGTERM (what
@@ -39,7 +40,7 @@ from collections.abc import Iterator, Sequence
 from ..errors import UserError
 from ..provenance import version
 
-__all__ = ["VERBS", "Terminated", "build_parser", "main"]
+__all__ = ["VERBS", "Terminated", "build_parser", "entry", "main"]
 
 #: The verbs, in the order ``--help`` lists them.
 VERBS = (
@@ -120,6 +121,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush stays quiet
         return 0
+
+
+def entry() -> None:
+    """The ``centroid-fe`` console script: :func:`main`, then a prompt exit with its code.
+
+    When a verb has returned, everything it wrote is closed; what is left is the
+    interpreter's teardown of the scientific stack it loaded (about a second
+    after a warm report). When no other thread and no child process is alive,
+    the logs and streams are flushed and the process ends at once; otherwise it
+    exits the normal way, so that nothing still running is cut off.
+    """
+    import multiprocessing
+    import threading
+
+    code = main()
+    if threading.active_count() > 1 or multiprocessing.active_children():
+        sys.exit(code)
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe or stream: nothing left to say there
+            pass
+    os._exit(code)
 
 
 @contextlib.contextmanager

@@ -29,7 +29,7 @@ def _command() -> list[str]:
     exe = Path(sys.executable).with_name("centroid-fe")
     if exe.exists():
         return [str(exe)]
-    return [sys.executable, "-c", "import sys; from comparisons.cli import main; sys.exit(main())"]
+    return [sys.executable, "-c", "from comparisons.cli import entry; entry()"]
 
 
 def time_report(
