@@ -14,6 +14,10 @@ returning a :class:`Section`, registered with :func:`register_section`::
         return Section(title="...", claim="...", figures=[...], tables=[...],
                        verdict=True, verdict_text="...", parameters=ctx.parameters(scene))
 
+A section whose heavy work a helper process does ahead of need
+(``_prefetch``) can be marked :func:`build_late`: it keeps its place in the
+report but is built after the others, so that more of that work is done by then.
+
 Modules:
 
 * ``_context``: the section types, the registry, the configuration and the context;
@@ -41,6 +45,7 @@ from ._context import (
     Section,
     SectionBuilder,
     Table,
+    build_late,
     fmt,
     holds,
     load_extensions,
@@ -53,6 +58,7 @@ from ._rules import CONVEXITY_FACTOR, DEFECT_FLOOR, Verdict
 __all__ = [
     "ReportBuild",
     "build_report",
+    "build_late",
     "CONVEXITY_FACTOR",
     "DEFECT_FLOOR",
     "EXTENSION_MODULES",

@@ -106,14 +106,20 @@ def _selected(config: ReportConfig) -> list[tuple[float, str, Any]]:
 def _build_sections(
     ctx: ReportContext, on_figures: Callable[[list[Any]], None] | None = None
 ) -> list[Section]:
-    """Every selected section, built in order; ``on_figures`` gets each one's figures."""
+    """Every selected section, in document order; ``on_figures`` gets each one's figures.
+
+    Sections are built in document order, except those marked :func:`build_late`,
+    which are built after all the others.
+    """
     todo = _selected(ctx.config)
     bar = _progress(len(todo), ctx.config.progress)
     if bar is not None:
         ctx._status = lambda msg: bar.set_postfix_str(msg[:50], refresh=True)
-    sections = []
+    order = sorted(range(len(todo)), key=lambda i: bool(getattr(todo[i][2], "build_late", False)))
+    built: dict[int, Section] = {}
     try:
-        for _, title, builder in todo:
+        for i in order:
+            _, title, builder = todo[i]
             t0 = time.perf_counter()
             try:
                 sec = builder(ctx)
@@ -122,7 +128,7 @@ def _build_sections(
                 log.exception("section %r failed", title)
                 sec = Section(title=title, error=f"{type(e).__name__}: {e}")
             sec.seconds = time.perf_counter() - t0
-            sections.append(sec)
+            built[i] = sec
             if on_figures is not None and sec.figures:
                 on_figures([f.fig for f in sec.figures])
             if bar is not None:
@@ -130,7 +136,7 @@ def _build_sections(
     finally:
         if bar is not None:
             bar.close()
-    return sections
+    return [built[i] for i in range(len(todo))]
 
 
 def _write_figures(
@@ -146,6 +152,8 @@ def _write_figures(
     svgs, stats = renderer.finish()
     if len(svgs) != sum(len(s.figures) for s in sections):
         raise RuntimeError("the figures rendered are not the sections' figures")
+    # sections may have been built out of document order (see _build_sections)
+    svg_of = {id(fig): svg for fig, svg in zip(renderer.figures, svgs, strict=True)}
     timings["figures (waiting for the renderer)"] = time.perf_counter() - t0
     timings["figures rendered"] = float(stats.rendered)
     timings["figures cached"] = float(stats.hits)
@@ -156,7 +164,7 @@ def _write_figures(
         files = []
         for f in s.figures:
             name = f"figure-{n + 1}.svg"
-            (folder / name).write_bytes(svgs[n])
+            (folder / name).write_bytes(svg_of[id(f.fig)])
             n += 1
             w, h = (float(v) for v in f.fig.get_size_inches())
             files.append(FigureFile(name, f.caption, w, h, f"fig-{n}"))

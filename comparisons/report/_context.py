@@ -30,6 +30,7 @@ __all__ = [
     "Section",
     "SectionBuilder",
     "register_section",
+    "build_late",
     "registered_sections",
     "section_titles",
     "load_extensions",
@@ -145,6 +146,16 @@ def register_section(order: float, title: str) -> Callable[[SectionBuilder], Sec
         return builder
 
     return deco
+
+
+def build_late(builder: Any) -> Any:
+    """Mark a section builder to be built after the others (its place in the report stays).
+
+    For a section whose work the helper process does ahead (:mod:`._prefetch`):
+    built last, it finds more of that work done instead of waiting for it.
+    """
+    builder.build_late = True
+    return builder
 
 
 def load_extensions() -> list[str]:

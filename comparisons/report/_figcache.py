@@ -245,6 +245,11 @@ class FigureRenderer:
         self._pool: ProcessPoolExecutor | None = None
         self._held: int | None = None
 
+    @property
+    def figures(self) -> list[Any]:
+        """The figures added, in the order added (that of :meth:`finish`'s SVGs)."""
+        return list(self._figs)
+
     def add(self, figs: Sequence[Any]) -> None:
         """Key, look up and (on a miss) send figures to the pool, with the rc in force now."""
         rc = rc_in_force()

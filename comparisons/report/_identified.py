@@ -34,6 +34,7 @@ from ._context import (
     ReportContext,
     Section,
     Table,
+    build_late,
     fmt,
     register_section,
 )
@@ -225,6 +226,7 @@ def _fit_all(ctx: ReportContext) -> dict[str, dict[str, Fit]]:
 
 
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")
+@build_late  # its fits are the helper's first jobs after the comparisons: let it do more
 def identified_section(ctx: ReportContext) -> Section:
     t_start = time.perf_counter()
     plan = _plan(ctx)

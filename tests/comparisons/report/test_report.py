@@ -98,6 +98,44 @@ def test_report_builds_a_valid_pdf_with_titles_tables_and_gallery(registry, tmp_
     assert build.metrics.read_text().splitlines()[1].startswith("1. Constructed section,")
 
 
+def _titled_builder(name: str, built: list):
+    """A section whose one figure carries ``name`` in its title; records when it is built."""
+
+    def build(ctx: R.ReportContext) -> R.Section:
+        from matplotlib.figure import Figure
+
+        built.append(name)
+        fig = Figure(figsize=(3, 2))
+        fig.add_subplot().set_title(f"figure of {name}")
+        return R.Section(title="", claim=f"claim {name}", figures=[R.Figure(fig, f"cap {name}")])
+
+    return build
+
+
+def test_a_late_section_is_built_last_and_keeps_its_place_and_its_figure(
+    registry, tmp_path, monkeypatch
+) -> None:
+    built: list = []
+    R.register_section(10, "First")(_titled_builder("first", built))
+    R.register_section(20, "Late")(R.build_late(_titled_builder("late", built)))
+    R.register_section(30, "Last")(_titled_builder("last", built))
+    svgs = {}
+    compile_pdf = report_build._compile
+
+    def keep_figures(source, folder):
+        svgs.update({p.name: p.read_text() for p in folder.glob("figure-*.svg")})
+        return compile_pdf(source, folder)
+
+    monkeypatch.setattr(report_build, "_compile", keep_figures)
+    build = R.build_report(tmp_path / "r.pdf", R.ReportConfig(progress=False, workers=1))
+    assert built == ["first", "last", "late"]  # built out of order
+    assert build.titles == ["First", "Late", "Last"]  # placed in order
+    # every section's figure file is its own figure, numbered in document order
+    for n, name in enumerate(("first", "late", "last"), start=1):
+        assert f"figure of {name}" in svgs[f"figure-{n}.svg"]
+        assert build.source.index(f"claim {name}") < build.source.index(f"figure-{n}.svg")
+
+
 def test_a_failing_section_is_reported_and_the_cli_exits_1(registry, tmp_path, capsys) -> None:
     def broken(ctx):
         raise RuntimeError("constructed failure")
