@@ -50,7 +50,7 @@ from ._identified_text import (
     why_text,
     word,
 )
-from ._prefetch import Job, register_jobs
+from ._prefetch import Job, compare_job, register_jobs
 from ._rules import (
     SHAPE_RMS_OK,
     closest_rule,
@@ -200,8 +200,14 @@ def _job(ctx: ReportContext, scene: str, sg: bool, cauchy: bool) -> Job:
     return Job(_job_name(scene), _fit_job, (config, scene, sg, cauchy), key)
 
 
+#: The second-gradient comparisons at the scenes' parameters the section reads
+#: (those of the Fig 4/5 (b) and Fig 8 sections: queued once when both are built).
+COMPARED = ("fig5-static-sni", "fig8-sni")
+
+
 def _section_jobs(ctx: ReportContext) -> list[Job]:
-    return [_job(ctx, *j) for j in _jobs(ctx)]
+    compared = [compare_job(ctx.scene(n)) for n in COMPARED]
+    return compared + [_job(ctx, *j) for j in _jobs(ctx)]
 
 
 register_jobs("Identified continua", _section_jobs)

@@ -131,14 +131,16 @@ class Prefetcher:
         return self.store.get(job.key) is not None
 
     def start(self, jobs: Iterable[Job]) -> list[str]:
-        """Queue the jobs not finished before; returns their names."""
+        """Queue the jobs not finished before and not queued already; returns their names."""
         if not self.enabled:
             return []
-        todo = [j for j in jobs if not self.finished_before(j)]
-        with self._lock:
-            for job in todo:
+        todo = []
+        for job in jobs:  # a job two sections ask for is queued once
+            if job.name not in self._keys and not self.finished_before(job):
                 self._keys[job.name] = job.key
-                self._queue.append(job)
+                todo.append(job)
+        with self._lock:
+            self._queue.extend(todo)
         self._next()
         return [j.name for j in todo if self.enabled]
 

@@ -106,11 +106,24 @@ def test_only_the_jobs_of_the_sections_built_are_queued(tmp_path, monkeypatch):
     Prefetcher.for_build(ctx, ["Fig 13: uniaxial"])
     assert got == []
     Prefetcher.for_build(ctx, [IDENTIFIED])
-    assert got == [f"identify {s}" for s, _, _ in I._jobs(ctx)]
-    assert got == ["identify fig8-fni", "identify fig8-sni"] + [
+    fits = [f"identify {s}" for s, _, _ in I._jobs(ctx)]
+    assert fits == ["identify fig8-fni", "identify fig8-sni"] + [
         "identify fig5-static-fni",
         "identify fig5-static-sni",
     ]
+    assert got == list(I.COMPARED) + fits  # the comparisons it reads first
+
+
+def test_a_job_two_sections_ask_for_is_queued_once(tmp_path, monkeypatch):
+    submitted = []
+    monkeypatch.setattr(_prefetch, "ProcessPoolExecutor", lambda **kw: _Recorder(submitted))
+    ctx = _ctx(tmp_path, workers=2)
+    titles = ["Fig 4/5 (b): static", "Fig 8: opposed corners", IDENTIFIED]
+    pre = Prefetcher.for_build(ctx, titles)
+    names = submitted + pre.queued()
+    assert len(names) == len(set(names))
+    assert names[:2] == ["fig5-static-sni", "fig8-sni"] and names[2].startswith("identify ")
+    assert pre.start([_job("x"), _job("x")]) == ["x"]
 
 
 def test_waiting_survives_a_failed_helper(tmp_path, caplog):
@@ -188,7 +201,7 @@ def test_the_section_takes_its_jobs_from_the_back_and_marks_each(tmp_path, monke
         I, "_fits", lambda ctx, scene, plan, caches, *, sg, cauchy: {"sg": sg, "cauchy": cauchy}
     )
     got = I._fit_all(ctx)
-    jobs = I._section_jobs(ctx)
+    jobs = [j for j in I._section_jobs(ctx) if j.name.startswith("identify ")]
     want = []
     for job in reversed(jobs):
         want += [("wait", job.name), ("done", job.name, job.key)]
