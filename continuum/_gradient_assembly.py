@@ -219,23 +219,26 @@ def lame_split_stiffness(
     X, W = get_quadrature(elem.refdom, intorder)
     nel = basis.mesh.t.shape[1]
     dofs = basis.element_dofs
-    rows, cols, vals = [], [], []
+    nloc = dofs.shape[0] ** 2
+    # the triplets of every element, filled chunk by chunk into arrays allocated once
+    # (lists joined at the end held them twice: touching fresh memory is most of the
+    # system time of a large solve)
+    index = np.int32 if basis.N < 2**31 else np.int64
+    rows = np.empty(nel * nloc, dtype=index)
+    cols = np.empty(nel * nloc, dtype=index)
+    vals = np.empty(nel * nloc, dtype=complex)
     for start in range(0, nel, _CHUNK):
         tind = np.arange(start, min(nel, start + _CHUNK))
         tab = elem.tables(mapping, X, tind)
         dx = np.abs(mapping.detDF(X, tind=tind)) * W[None, :]
         K0e, K1e = _local_split(tab, dx, lam, mu)
         r, c = _element_triplets(dofs[:, tind])
-        rows.append(r)
-        cols.append(c)
-        v = np.empty(K0e.size, dtype=complex)
-        v.real = K0e.ravel()
-        v.imag = K1e.ravel()
-        vals.append(v)
-    Kc = sp.coo_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-        shape=(basis.N, basis.N),
-    ).tocsr()
+        part = slice(start * nloc, start * nloc + r.size)
+        rows[part], cols[part] = r, c
+        vals[part].real = K0e.ravel()
+        vals[part].imag = K1e.ravel()
+    Kc = sp.coo_matrix((vals, (rows, cols)), shape=(basis.N, basis.N)).tocsr()
+    del rows, cols, vals
     parts = tuple(
         sp.csr_matrix((np.ascontiguousarray(data), Kc.indices, Kc.indptr), shape=Kc.shape)
         for data in (Kc.data.real, Kc.data.imag)
