@@ -328,7 +328,7 @@ class ReportContext:
                 warnings.simplefilter("ignore", RuntimeWarning)
                 self._compare[scene.name] = _compare.compare_scene(scene, **kw)
             if self.prefetch is not None:
-                self.prefetch.done(scene.name, compare_job(scene).key)
+                self.prefetch.done(compare_job(scene))
             self.timings[f"compare {scene.name}"] = time.perf_counter() - t0
         return self._compare[scene.name]
 

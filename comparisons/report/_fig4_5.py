@@ -31,6 +31,7 @@ from ..figures import (
 )
 from . import _matched  # noqa: F401  (registers the matched-speed section of Fig 4 (a))
 from ._context import NEAR_RADIUS, Figure, ReportContext, Section, Table, fmt, register_section
+from ._prefetch import compare_job, register_jobs
 from ._rules import (
     CONVEXITY_FACTOR,
     DEFECT_FLOOR,
@@ -267,6 +268,10 @@ def _static_shapes(ctx: ReportContext, cf: Any, cs: Any) -> dict[str, tuple[np.n
             if name in ("cauchy", "second_gradient") and MODEL_LABELS[name] not in shapes:
                 shapes[MODEL_LABELS[name]] = (grid(cmp, cmp.u_models[name]), cmp, name)
     return shapes
+
+
+# the second-gradient comparison (seconds cold) is solved ahead by the helper process
+register_jobs("Fig 4/5 (b)", lambda ctx: [compare_job(ctx.scene("fig5-static-sni"))])
 
 
 @register_section(45, "Fig 4/5 (b): static vertex pull vs Cauchy and second gradient")

@@ -11,10 +11,15 @@ import numpy as np
 
 from ..figures import MODEL_LABELS, ErrorMap, errormap_figure, panels_figure
 from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._prefetch import compare_job, register_jobs
 from ._rules import SHAPE_RMS_OK, overlay_rule
 from ._shapes import fe_panel, lattice_kind, leader_positions, scale, shape_error_rows
 
 __all__ = ["fig8_overlay"]
+
+
+# the second-gradient comparison (seconds cold) is solved ahead by the helper process
+register_jobs("Fig 8", lambda ctx: [compare_job(ctx.scene("fig8-sni"))])
 
 
 @register_section(80, "Fig 8: opposed corners pulled apart, lattice over FE")

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import FECache, Store, content_key
+from ..engine import FECache, Store
 from ..figures import (
     MODEL_LABELS,
     ErrorMap,
@@ -27,7 +27,6 @@ from ..figures import (
     length_profile_figure,
     panels_figure,
 )
-from ..provenance import scene_hash, source_hash
 from ._context import (
     Figure,
     ReportConfig,
@@ -38,7 +37,15 @@ from ._context import (
     fmt,
     register_section,
 )
-from ._identified_fits import LENGTHS, REDUCED_LEVEL, TINY_LENGTHS, Fit, fit_model, scan_length
+from ._identified_fits import (
+    LENGTHS,
+    REDUCED_LEVEL,
+    TINY_LENGTHS,
+    Fit,
+    fit_model,
+    result_key,
+    scan_length,
+)
 from ._identified_fits import identify_command as command
 from ._identified_text import (
     closest_text,
@@ -192,17 +199,7 @@ def _fit_job(config: ReportConfig, scene: str, sg: bool, cauchy: bool) -> None:
 def _job(ctx: ReportContext, scene: str, sg: bool, cauchy: bool) -> Job:
     """The helper's job of one scene's fits; its mark is keyed by all they depend on."""
     config = dataclasses.replace(ctx.config, cache_dir=ctx.cache_dir, progress=False)
-    key = content_key(
-        "continuum",
-        job="identify",
-        scene=scene_hash(ctx.scene(scene).raw),
-        plan=_plan(ctx),
-        sg=sg,
-        cauchy=cauchy,
-        level=REDUCED_LEVEL,
-        discrete=source_hash("discrete"),
-        comparisons=source_hash("comparisons"),
-    )
+    key = result_key("job", ctx.scene(scene), plan=_plan(ctx), sg=sg, cauchy=cauchy)
     return Job(_job_name(scene), _fit_job, (config, scene, sg, cauchy), key)
 
 
@@ -233,7 +230,7 @@ def _fit_all(ctx: ReportContext) -> dict[str, dict[str, Fit]]:
             ctx.prefetch.wait(_job_name(scene))
         done[scene] = _fits(ctx, ctx.scene(scene), plan, caches, sg=sg, cauchy=cauchy)
         if ctx.prefetch is not None:
-            ctx.prefetch.done(_job_name(scene), _job(ctx, scene, sg, cauchy).key)
+            ctx.prefetch.done(_job(ctx, scene, sg, cauchy))
     return done
 
 

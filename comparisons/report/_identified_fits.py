@@ -38,6 +38,7 @@ __all__ = [
     "fit_model",
     "scan_length",
     "identify_command",
+    "result_key",
 ]
 
 #: FE mesh level of every reduced identification (the coarsest).
@@ -189,7 +190,7 @@ def fit_model(
     scene = with_model(scene, model)
     full = full_result(scene, model, names)
     if full is None:
-        key = _key("fit", scene, model=model, names=list(names))
+        key = result_key("fit", scene, model=model, names=list(names))
         return _stored(store, key, lambda: _reduced_fit(scene, model, names, cache))
     obj = _objective(scene, model, names, cache)
     doc, day = full
@@ -262,7 +263,7 @@ def scan_length(
     scene = with_model(scene, "second_gradient")
     if full_result(scene, "second_gradient", names) is not None:
         return fit_model(scene, "second_gradient", names, cache)
-    key = _key("scan", scene, patch=float(patch), lengths=[float(v) for v in lengths])
+    key = result_key("scan", scene, patch=float(patch), lengths=[float(v) for v in lengths])
     return _stored(
         store, key, lambda: _reduced_scan(scene, float(patch), lengths, cache, held_from)
     )
@@ -306,8 +307,9 @@ def _reduced_scan(
 _ARRAYS = ("u", "points", "u_discrete")
 
 
-def _key(kind: str, scene: Any, **parts: Any) -> str:
-    """Store key of a reduced result: what it was computed from, and every code it ran."""
+def result_key(kind: str, scene: Any, **parts: Any) -> str:
+    """Cache key of a reduced result (or of the job that makes it): what it is computed
+    from, and every code it runs."""
     return content_key(
         "continuum",
         kind=kind,

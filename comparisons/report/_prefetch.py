@@ -38,17 +38,9 @@ import numpy as np
 
 from ..engine import Store, content_key
 
-__all__ = ["PREFETCH", "Job", "Prefetcher", "compare_job", "register_jobs"]
+__all__ = ["Job", "Prefetcher", "compare_job", "register_jobs"]
 
 log = logging.getLogger(__name__)
-
-#: ``(scene, section title prefix)`` of the comparisons worth solving ahead (the
-#: second-gradient ones, 5-30 s each cold; the others take 1-3 s), in the order
-#: the sections need them; only those of the sections being built are prefetched.
-PREFETCH: tuple[tuple[str, str], ...] = (
-    ("fig5-static-sni", "Fig 4/5 (b)"),
-    ("fig8-sni", "Fig 8"),
-)
 
 #: Cache namespace of the "this job was finished" marks.
 NAMESPACE = "report-compared"
@@ -96,7 +88,12 @@ _JOB_SOURCES: list[tuple[str, Callable[[Any], list[Job]]]] = []
 
 
 def register_jobs(section: str, jobs: Callable[[Any], list[Job]]) -> None:
-    """Let the section whose title starts with ``section`` queue ``jobs(ctx)`` for the helper."""
+    """Let the section whose title starts with ``section`` queue ``jobs(ctx)`` for the helper.
+
+    A section registers the FE work worth doing ahead: the second-gradient
+    comparisons (5-30 s each cold; the others take 1-3 s) and the identification
+    fits. Jobs are queued in the order of the sections being built.
+    """
     _JOB_SOURCES[:] = [s for s in _JOB_SOURCES if s[0] != section]
     _JOB_SOURCES.append((section, jobs))
 
@@ -123,7 +120,7 @@ class Prefetcher:
         self._lock = threading.Lock()
         self._queue: deque[Job] = deque()
         self._running: tuple[Job, Future] | None = None
-        self._keys: dict[str, str] = {}  # job name -> mark key, for done()
+        self._names: set[str] = set()  # every job queued in this build
         self._pool: ProcessPoolExecutor | None = None
 
     def finished_before(self, job: Job) -> bool:
@@ -136,8 +133,8 @@ class Prefetcher:
             return []
         todo = []
         for job in jobs:  # a job two sections ask for is queued once
-            if job.name not in self._keys and not self.finished_before(job):
-                self._keys[job.name] = job.key
+            if job.name not in self._names and not self.finished_before(job):
+                self._names.add(job.name)
                 todo.append(job)
         with self._lock:
             self._queue.extend(todo)
@@ -186,17 +183,10 @@ class Prefetcher:
         except Exception as e:  # noqa: BLE001 - the section's own computation reports it
             log.info("prefetch of %s failed (%s: %s)", name, type(e).__name__, e)
 
-    def done(self, name: str, key: str | None = None) -> None:
-        """Mark job ``name`` finished (a later build queues nothing for it).
-
-        ``key`` is the job's mark key when it was never queued (a build whose
-        helper was not started still marks what it finished).
-        """
-        key = key if key is not None else self._keys.get(name)
-        if key is None:
-            return
-        if self.store.get(key) is None:  # a warm build reads the mark, never rewrites it
-            self.store.put(key, {"done": np.ones(1)}, {"job": name})
+    def done(self, job: Job) -> None:
+        """Mark ``job`` finished, by whoever did it (a later build queues nothing for it)."""
+        if not self.finished_before(job):  # a warm build reads the mark, never rewrites it
+            self.store.put(job.key, {"done": np.ones(1)}, {"job": job.name})
 
     def close(self) -> None:
         """Stop the helper; jobs not started are dropped."""
@@ -215,14 +205,11 @@ class Prefetcher:
         pre = cls(ctx.cache_dir, enabled=ctx.config.use_cache and workers > 1)
         if not pre.enabled:
             return pre
-        jobs = [
-            compare_job(ctx.scene(n))
-            for n, sec in PREFETCH
-            if any(t.startswith(sec) for t in titles)
-        ]
-        for sec, source in _JOB_SOURCES:
-            if any(t.startswith(sec) for t in titles):
-                jobs += source(ctx)
+        jobs = []
+        for title in titles:  # document order: what the first sections need comes first
+            for sec, source in _JOB_SOURCES:
+                if title.startswith(sec):
+                    jobs += source(ctx)
         if jobs:
             pre.start(jobs)
         return pre

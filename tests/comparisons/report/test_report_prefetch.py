@@ -13,7 +13,7 @@ import comparisons.report as R
 from comparisons.report import _identified as I
 from comparisons.report import _identified_fits as F
 from comparisons.report import _prefetch
-from comparisons.report._prefetch import PREFETCH, Job, Prefetcher, compare_job
+from comparisons.report._prefetch import Job, Prefetcher, compare_job
 
 IDENTIFIED = "Identified continua: which continuum is each lattice, claims re-judged"
 
@@ -53,7 +53,7 @@ def test_a_finished_job_is_marked_and_not_queued_again(tmp_path, monkeypatch):
     job = compare_job(ctx.scene("fig5-static-fni"))
     pre = Prefetcher(ctx.cache_dir)
     assert not pre.finished_before(job)
-    pre.done(job.name, job.key)
+    pre.done(job)
     assert Prefetcher(ctx.cache_dir).finished_before(job)
     submitted = []
     monkeypatch.setattr(_prefetch, "ProcessPoolExecutor", lambda **kw: _Recorder(submitted))
@@ -101,7 +101,7 @@ def test_only_the_jobs_of_the_sections_built_are_queued(tmp_path, monkeypatch):
     monkeypatch.setattr(Prefetcher, "start", lambda self, jobs: got.extend(j.name for j in jobs))
     ctx = _ctx(tmp_path, workers=2)
     Prefetcher.for_build(ctx, ["Fig 8: opposed corners pulled apart", "Fig 13: uniaxial"])
-    assert got == [n for n, sec in PREFETCH if sec == "Fig 8"] and got
+    assert got == ["fig8-sni"]  # the second-gradient comparison of Fig 8, not fig8-fni
     got.clear()
     Prefetcher.for_build(ctx, ["Fig 13: uniaxial"])
     assert got == []
@@ -178,12 +178,12 @@ def test_a_warm_build_does_not_rewrite_the_mark(tmp_path):
     ctx = _ctx(tmp_path)
     job = compare_job(ctx.scene("fig5-static-fni"))
     pre = Prefetcher(ctx.cache_dir)
-    pre.done(job.name, job.key)
+    pre.done(job)
     path = pre.store.path(job.key)
     before = path.stat().st_mtime_ns
     path.touch()  # a rewrite would give a new modification time
     touched = path.stat().st_mtime_ns
-    Prefetcher(ctx.cache_dir).done(job.name, job.key)
+    Prefetcher(ctx.cache_dir).done(job)
     assert path.stat().st_mtime_ns == touched and touched >= before
 
 
@@ -198,8 +198,8 @@ def test_the_section_takes_its_jobs_from_the_back_and_marks_each(tmp_path, monke
         def wait(self, name):
             calls.append(("wait", name))
 
-        def done(self, name, key):
-            calls.append(("done", name, key))
+        def done(self, job):
+            calls.append(("done", job.name, job.key))
 
     ctx.prefetch = Spy()
     monkeypatch.setattr(
