@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 from typing import Any
 
 import numpy as np
@@ -45,12 +44,13 @@ def _read(ctx: ReportContext, path: Any) -> dict | None:
 
 def _write(ctx: ReportContext, path: Any, doc: dict) -> None:
     """Store ``doc`` at ``path`` atomically; a read-only cache only costs time."""
+    from ..io import OutputError, bytes_writer, write_atomic
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(doc))  # inf/nan allowed: Python's json reads them back
-        os.replace(tmp, path)
-    except OSError as e:
+        # inf/nan allowed (a plateau that never opens): Python's json reads them back
+        write_atomic(path, bytes_writer(json.dumps(doc).encode()))
+    except (OSError, OutputError) as e:
         ctx.status(f"cannot cache {path.name} ({e})")
 
 

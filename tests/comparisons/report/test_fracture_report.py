@@ -152,3 +152,8 @@ def test_the_fig14_critical_search_is_cached_by_content_and_survives_a_damaged_e
     assert _critical.critical_search(ctx, model, **kw) == first and len(runs) == 3
     off = ReportContext(ReportConfig(tiny=True, cache_dir=tmp_path / "c", use_cache=False))
     assert _critical.critical_search(off, model, **kw) == first and len(runs) == 4
+    (tmp_path / "ro").mkdir()
+    (tmp_path / "ro" / "fracture").write_text("a file where the cache folder would be")
+    blocked = ReportContext(ReportConfig(tiny=True, cache_dir=tmp_path / "ro", progress=False))
+    assert _critical.critical_search(blocked, model, **kw) == first  # uncached, not an error
+    assert len(runs) == 5 and (tmp_path / "ro" / "fracture").is_file()
