@@ -1,12 +1,11 @@
 """Stiffness assembly of the strain-gradient model on vector Argyris elements.
 
-The local part and the one-length gradient part are Lamé energies of ``u`` and
-of each ``d_k u``, assembled as one batched product (:func:`lame_blocks`);
-Mindlin's form II contracts the full strain gradient ``k_ijk`` with
-:func:`~continuum._mindlin.mindlin_matrix`.  Without body force the one-length
-stiffness is also split as ``K(l) = K0 + l^2 K1`` (:func:`lame_split_stiffness`):
-``K0`` the Lamé energy of ``u``, ``K1`` the sum of those of ``d_x u`` and
-``d_y u``, on one shared sparsity structure; :func:`one_length_stiffness` keeps
+The one-length stiffness is ``K(l) = K0 + l^2 K1``: ``K0`` the Lamé energy of
+``u``, ``K1`` the sum of those of ``d_x u`` and ``d_y u``, each a batched product
+(:func:`lame_blocks`); Mindlin's form II contracts the full strain gradient
+``k_ijk`` with :func:`~continuum._mindlin.mindlin_matrix`.  Without body force
+the two parts are assembled apart (:func:`lame_split_stiffness`), on one shared
+sparsity structure, and :func:`one_length_stiffness` keeps
 the parts of the last mesh and material (a one-entry memo keyed by content), so
 that a new length on that mesh costs no assembly.  Quadrature ``intorder=8``
 integrates the degree-8 integrand ``grad u . grad v`` of quintic elements
@@ -74,21 +73,30 @@ def _kappa(tab: np.ndarray) -> np.ndarray:
     return kap.reshape(nel, nqp, 2 * nb, 8)
 
 
+def _local_split(
+    tab: np.ndarray, dx: np.ndarray, lam: float, mu: float, *, gradient: bool = True
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Local ``K0`` (Lamé energy of ``u``) and ``K1`` (of ``d_x u`` plus ``d_y u``;
+    None when ``gradient`` is False)."""
+    K0 = lame_blocks(np.stack((tab[1], tab[2]), axis=-1), dx, lam, mu)
+    if not gradient:
+        return K0, None
+    # d_k(phi) has gradient hess[:, k]; the two fields are stacked as quadrature points
+    G0 = np.stack((tab[3], tab[4]), axis=-1)
+    G1 = np.stack((tab[4], tab[5]), axis=-1)
+    K1 = lame_blocks(np.concatenate((G0, G1), axis=1), np.concatenate((dx, dx), axis=1), lam, mu)
+    return K0, K1
+
+
 def _local_matrices(
     tab: np.ndarray, dx: np.ndarray, lam: float, mu: float, length: float, mindlin: Any
 ) -> np.ndarray:
     """Local stiffness ``(nel, 42, 42)`` from basis tables ``(6, nel, nqp, 21)``."""
-    G = np.stack((tab[1], tab[2]), axis=-1)
     if mindlin is None:
-        if length > 0:
-            # grad part = l^2 sum_k [Lamé energy of d_k u]; d_k(phi) has gradient hess[:, k];
-            # the three fields are summed by stacking them as extra quadrature points
-            G0 = np.stack((tab[3], tab[4]), axis=-1)
-            G1 = np.stack((tab[4], tab[5]), axis=-1)
-            G = np.concatenate((G, G0, G1), axis=1)
-            dx = np.concatenate((dx, length**2 * dx, length**2 * dx), axis=1)
-        return lame_blocks(G, dx, lam, mu)
-    K = lame_blocks(G, dx, lam, mu)
+        # grad part = l^2 sum_k [Lamé energy of d_k u]: the parts of the split assembly
+        K0, K1 = _local_split(tab, dx, lam, mu, gradient=length > 0)
+        return K0 if K1 is None else K0 + length**2 * K1
+    K = lame_blocks(np.stack((tab[1], tab[2]), axis=-1), dx, lam, mu)
     D2 = 2.0 * mindlin_matrix(mindlin)
     kap = _kappa(tab) * np.sqrt(dx)[:, :, None, None]
     nel, nqp, nv, _ = kap.shape
@@ -96,18 +104,6 @@ def _local_matrices(
     right = kap.transpose(0, 2, 1, 3).reshape(nel, nv, nqp * 8)
     K += np.matmul(left, right.transpose(0, 2, 1))
     return K
-
-
-def _local_split(
-    tab: np.ndarray, dx: np.ndarray, lam: float, mu: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Local ``K0`` (Lamé energy of ``u``) and ``K1`` (of ``d_x u`` plus ``d_y u``)."""
-    K0 = lame_blocks(np.stack((tab[1], tab[2]), axis=-1), dx, lam, mu)
-    # d_k(phi) has gradient hess[:, k]; the two fields are stacked as quadrature points
-    G0 = np.stack((tab[3], tab[4]), axis=-1)
-    G1 = np.stack((tab[4], tab[5]), axis=-1)
-    K1 = lame_blocks(np.concatenate((G0, G1), axis=1), np.concatenate((dx, dx), axis=1), lam, mu)
-    return K0, K1
 
 
 def _local_load(tab: np.ndarray, dx: np.ndarray, fvals: np.ndarray) -> np.ndarray:
