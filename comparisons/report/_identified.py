@@ -164,18 +164,12 @@ def _hull(m: dict[str, float] | None) -> float | None:
     return None if m is None else float(m["hull_defect"])
 
 
-#: Lattices whose fits go to the front of the helper's queue, in this order: SNI and
-#: its ring variant tend to share their second-gradient scan (both homogenized fits
-#: reach the patch bound 0), which the helper then solves once, long before the
-#: section could take the second one and solve it again at the same time.
-FIRST = ("SNI", "SNI ring")
-
-
 def _jobs(ctx: ReportContext) -> list[tuple[str, bool, bool]]:
     """``(scene, second gradient, Cauchy)`` of every scene fitted, in the helper's order."""
     plan = _plan(ctx)
-    kinds = sorted(plan["lattices"], key=lambda k: FIRST.index(k) if k in FIRST else len(FIRST))
-    out = [(LATTICES[kind][0], kind != "FNI" or plan["sg_for_fni"], True) for kind in kinds]
+    out = [
+        (LATTICES[kind][0], kind != "FNI" or plan["sg_for_fni"], True) for kind in plan["lattices"]
+    ]
     return out + [("fig5-static-fni", False, True), ("fig5-static-sni", True, False)]
 
 

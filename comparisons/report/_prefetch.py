@@ -205,6 +205,9 @@ class Prefetcher:
         pre = cls(ctx.cache_dir, enabled=ctx.config.use_cache and workers > 1)
         if not pre.enabled:
             return pre
+        from ._context import load_extensions
+
+        load_extensions()  # the section modules register the job sources
         jobs = []
         for title in titles:  # document order: what the first sections need comes first
             for sec, source in _JOB_SOURCES:

@@ -107,12 +107,11 @@ def test_only_the_jobs_of_the_sections_built_are_queued(tmp_path, monkeypatch):
     assert got == []
     Prefetcher.for_build(ctx, [IDENTIFIED])
     fits = [f"identify {s}" for s, _, _ in I._jobs(ctx)]
-    assert fits == ["identify fig8-sni", "identify fig8-fni"] + [
+    assert fits == ["identify fig8-fni", "identify fig8-sni"] + [
         "identify fig5-static-fni",
         "identify fig5-static-sni",
     ]
     full = R.ReportContext(R.ReportConfig(cache_dir=tmp_path / "cache", workers=2))
-    assert [s for s, _, _ in I._jobs(full)][:2] == ["fig8-sni", "fig8-sni-ring"]  # shared scan
     assert sorted(s for s, _, _ in I._jobs(full)) == sorted(
         [sc for sc, _ in I.LATTICES.values()] + ["fig5-static-fni", "fig5-static-sni"]
     )
