@@ -199,15 +199,16 @@ class Prefetcher:
 
     @classmethod
     def for_build(cls, ctx: Any, titles: Iterable[str]) -> Prefetcher:
-        """The prefetcher of a build of the sections ``titles``, started."""
+        """The prefetcher of a build of the sections ``titles``, started.
+
+        The job sources are registered by the section modules: they must be
+        imported first (:func:`~comparisons.report.registered_sections` does).
+        """
         titles = list(titles)
         workers = ctx.config.workers if ctx.config.workers is not None else _cores()
         pre = cls(ctx.cache_dir, enabled=ctx.config.use_cache and workers > 1)
         if not pre.enabled:
             return pre
-        from ._context import load_extensions
-
-        load_extensions()  # the section modules register the job sources
         jobs = []
         for title in titles:  # document order: what the first sections need comes first
             for sec, source in _JOB_SOURCES:

@@ -18,6 +18,9 @@ from comparisons.report._prefetch import Job, Prefetcher, compare_job
 IDENTIFIED = "Identified continua: which continuum is each lattice, claims re-judged"
 
 
+R.load_extensions()  # the section modules register what they queue for the helper
+
+
 def _ctx(tmp_path, **kw):
     return R.ReportContext(R.ReportConfig(tiny=True, cache_dir=tmp_path / "cache", **kw))
 
