@@ -40,6 +40,7 @@ from ._griffith import (
     griffith_beta,
     griffith_for_model,
     griffith_table,
+    notched_twin,
     paper_breaking_energy,
 )
 from ._local import (
@@ -131,6 +132,7 @@ __all__ = [
     "bond_count",
     "griffith_table",
     "griffith_for_model",
+    "notched_twin",
     "NODES",
     "ROUNDOFF",
     "turning_angles",

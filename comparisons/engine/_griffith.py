@@ -54,6 +54,7 @@ __all__ = [
     "bond_count",
     "griffith_table",
     "griffith_for_model",
+    "notched_twin",
 ]
 
 
@@ -260,6 +261,11 @@ def griffith_table(
     )
 
 
+def notched_twin(model: Any) -> Any:
+    """``model`` with its defects kept and a threshold no bond reaches (``1e100``)."""
+    return dataclasses.replace(model, fracture=dataclasses.replace(model.fracture, threshold=1e100))
+
+
 def griffith_for_model(
     model: Any,
     crack_result: Any,
@@ -268,6 +274,7 @@ def griffith_for_model(
     range: int = 1,
     tol: float = 1e-10,
     max_steps: int = 100_000,
+    notched: Any = None,
 ) -> GriffithTable:
     """Griffith table of a cracked uniaxial run, its unbroken twin solved directly.
 
@@ -283,6 +290,10 @@ def griffith_for_model(
         The cracked run's model (with ``fracture``).
     crack_result : discrete.Result
         Its run, at (or near) equilibrium.
+    notched : result, optional
+        The notched twin's run (``positions``, ``intact``) when the caller has it,
+        e.g. from a cache; :func:`notched_twin` is the model it must be a run of.
+        Default: stepped here.
     """
     import discrete
 
@@ -297,13 +308,10 @@ def griffith_for_model(
     e_cr = float(discrete.dee(lat, crack_result.positions, crack_result.intact))
     e_notched = float("nan")
     if model.fracture.defects:
-        never = dataclasses.replace(model.fracture, threshold=1e100)
-        notched = discrete.simulate(
-            dataclasses.replace(model, fracture=never),
-            until_equilibrium=True,
-            tol=tol,
-            max_steps=max_steps,
-        )
+        if notched is None:
+            notched = discrete.simulate(
+                notched_twin(model), until_equilibrium=True, tol=tol, max_steps=max_steps
+            )
         e_notched = float(discrete.dee(lat, notched.positions, notched.intact))
     return griffith_table(
         lat,

@@ -14,6 +14,9 @@ returning a :class:`Section`, registered with :func:`register_section`::
         return Section(title="...", claim="...", figures=[...], tables=[...],
                        verdict=True, verdict_text="...", parameters=ctx.parameters(scene))
 
+A figure is best given as a :class:`Recipe` -- ``Figure(Recipe(energy_figure, series),
+"caption")`` -- so that a figure whose SVG is already cached is never built.
+
 A section whose heavy work a helper process does ahead of need
 (``_prefetch``) can be marked :func:`build_late`: it keeps its place in the
 report but is built after the others, so that more of that work is done by then.
@@ -39,6 +42,7 @@ from ._context import (
     EXTENSION_MODULES,
     NEAR_RADIUS,
     Figure,
+    Recipe,
     ReportConfig,
     ReportContext,
     ReportError,
@@ -64,6 +68,7 @@ __all__ = [
     "EXTENSION_MODULES",
     "NEAR_RADIUS",
     "Figure",
+    "Recipe",
     "ReportConfig",
     "ReportContext",
     "ReportError",

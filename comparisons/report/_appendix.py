@@ -15,7 +15,7 @@ import numpy as np
 
 from ..engine import RunRecord, cached_run
 from ..figures import Series, energy_figure
-from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import Figure, Recipe, ReportContext, Section, Table, fmt, register_section
 from ._rules import INDEPENDENT, MONOTONE, appendix_rule
 
 __all__ = ["appendix"]
@@ -94,7 +94,7 @@ def appendix(ctx: ReportContext) -> Section:
     rule = appendix_rule(rise, vrise, dev1, dev2)
     indep1, indep2 = rule["independent_1d"], rule["independent_2d"]
     t = np.arange(len(E), dtype=float)
-    efig = energy_figure([Series(chain.name, t, E)], title="1D chain: DEE (actual steps)")
+    efig = Recipe(energy_figure, [Series(chain.name, t, E)], title="1D chain: DEE (actual steps)")
     text = (
         f"Rule: the DEE never increases (largest rise <= {MONOTONE:g} E(0)); final shapes from "
         f"different pseudo-leaders agree after removing their mean translation within "

@@ -130,7 +130,7 @@ def _build_sections(
             sec.seconds = time.perf_counter() - t0
             built[i] = sec
             if on_figures is not None and sec.figures:
-                on_figures([f.fig for f in sec.figures])
+                on_figures([f.source for f in sec.figures])
             if bar is not None:
                 bar.update(1)
     finally:
@@ -153,7 +153,8 @@ def _write_figures(
     if len(svgs) != sum(len(s.figures) for s in sections):
         raise RuntimeError("the figures rendered are not the sections' figures")
     # sections may have been built out of document order (see _build_sections)
-    svg_of = {id(fig): svg for fig, svg in zip(renderer.figures, svgs, strict=True)}
+    done = zip(renderer.figures, svgs, renderer.sizes, strict=True)
+    svg_of = {id(item): (svg, size) for item, svg, size in done}
     timings["figures (waiting for the renderer)"] = time.perf_counter() - t0
     timings["figures rendered"] = float(stats.rendered)
     timings["figures cached"] = float(stats.hits)
@@ -164,9 +165,9 @@ def _write_figures(
         files = []
         for f in s.figures:
             name = f"figure-{n + 1}.svg"
-            (folder / name).write_bytes(svg_of[id(f.fig)])
+            svg, (w, h) = svg_of[id(f.source)]
+            (folder / name).write_bytes(svg)
             n += 1
-            w, h = (float(v) for v in f.fig.get_size_inches())
             files.append(FigureFile(name, f.caption, w, h, f"fig-{n}"))
         out.append(files)
     return out

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..engine import RunRecord, cache_root, cached_run
 from ..errors import UserError
+from ._figcache import Recipe
 from ._prefetch import compare_job
 
 __all__ = [
@@ -26,6 +27,7 @@ __all__ = [
     "ReportConfig",
     "ReportContext",
     "Figure",
+    "Recipe",
     "Table",
     "Section",
     "SectionBuilder",
@@ -68,11 +70,21 @@ class ReportError(UserError):
 
 @dataclass
 class Figure:
-    """A figure of a section: the matplotlib figure, its caption, an optional gallery name."""
+    """A figure of a section: a matplotlib figure or a :class:`Recipe` of one, its caption,
+    an optional gallery name.
 
-    fig: Any
+    A section should hand over a recipe (``Figure(Recipe(builder, *inputs), caption)``):
+    the report then builds the figure only when its SVG is not in the cache.
+    :attr:`fig` is the built figure either way (a recipe is built on first use).
+    """
+
+    source: Any
     caption: str
     gallery: str | None = None
+
+    @property
+    def fig(self) -> Any:
+        return self.source.figure() if isinstance(self.source, Recipe) else self.source
 
 
 @dataclass

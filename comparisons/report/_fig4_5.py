@@ -30,7 +30,16 @@ from ..figures import (
     vertex_zoom_figure,
 )
 from . import _matched  # noqa: F401  (registers the matched-speed section of Fig 4 (a))
-from ._context import NEAR_RADIUS, Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import (
+    NEAR_RADIUS,
+    Figure,
+    Recipe,
+    ReportContext,
+    Section,
+    Table,
+    fmt,
+    register_section,
+)
 from ._prefetch import compare_job, register_jobs
 from ._rules import (
     CONVEXITY_FACTOR,
@@ -194,12 +203,12 @@ def fig4_dynamic(ctx: ReportContext) -> Section:
         ),
         figures=[
             Figure(
-                panels_figure(panels, ncols=2),
+                Recipe(panels_figure, panels, ncols=2),
                 "Deformed 12x12 lattices at the stated time (reference grid in grey, leader "
                 "red, convex hull of the whole boundary dashed orange, its largest defect red).",
             ),
             Figure(
-                vertex_zoom_figure(zooms, ncols=3, groups=groups),
+                Recipe(vertex_zoom_figure, zooms, ncols=3, groups=groups),
                 "Zoom on the moved vertex, every SNI reading: the boundary nodes 1-3 on each side "
                 "(squares) whose turning angles are measured, the smallest turn (cross), the "
                 "local hull of the vertex and those nodes (dashed) and its defect (red); the "
@@ -354,21 +363,21 @@ def fig5_static(ctx: ReportContext) -> Section:
         ),
         figures=[
             Figure(
-                panels_figure(panels, ncols=2, share=True),
+                Recipe(panels_figure, panels, ncols=2, share=True),
                 "Equilibrium shapes on common axes and one colour map and scale of |u|: discrete "
                 "FNI / SNI lattices (top, their cells coloured like the FE fields) and the "
                 "Cauchy / second-gradient FE solutions (bottom), convex hulls of the whole "
                 "boundary dashed, their largest defect in red.",
             ),
             Figure(
-                vertex_zoom_figure(zooms, ncols=3, same_window=True),
+                Recipe(vertex_zoom_figure, zooms, ncols=3, same_window=True),
                 "Zoom on the pulled vertex (paper Fig 5), every shape in one window: boundary "
                 "through the lattice's boundary nodes, nodes 1-3 on each side (squares), the "
                 "smallest turn (cross), the local hull (dashed) and its defect (red).",
                 gallery="vertex-zoom-fig5",
             ),
             Figure(
-                vertex_overlay_figure(four, title="local convexity at the pulled vertex"),
+                Recipe(vertex_overlay_figure, four, title="local convexity at the pulled vertex"),
                 "The four boundaries together, with the local measures the table prints: "
                 "lattices solid, continua dotted, first order blue, second order orange.",
             ),

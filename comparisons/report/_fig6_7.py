@@ -12,7 +12,7 @@ import numpy as np
 
 from ..engine import rigid_fit, rigid_residual
 from ..figures import Series, energy_figure, lattices_figure, snapshots_figure
-from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import Figure, Recipe, ReportContext, Section, Table, fmt, register_section
 from ._rules import NOT_INSTANT_STEPS, RATE_DEPENDENT, RELAXED, rate_rule, release_rule
 from ._shapes import final_displacement, leader_positions, leader_ranks
 
@@ -42,11 +42,19 @@ def fig6_release(ctx: ReportContext) -> Section:
     held = [steps[k] <= release for k in pick]
     lead = [rec.trajectory[k][vidx][None] if h else None for k, h in zip(pick, held, strict=True)]
     free = [None if h else rec.trajectory[k][vidx][None] for k, h in zip(pick, held, strict=True)]
-    snaps = snapshots_figure(
-        rec.trajectory[pick], steps[pick], ncols=4, reference=X, leaders=lead, free_leaders=free
+    snaps = Recipe(
+        snapshots_figure,
+        rec.trajectory[pick],
+        steps[pick],
+        ncols=4,
+        reference=X,
+        leaders=lead,
+        free_leaders=free,
     )
-    efig = energy_figure(
-        [Series("DEE", t.astype(float), E, markers={"release": release})], normalise=False
+    efig = Recipe(
+        energy_figure,
+        [Series("DEE", t.astype(float), E, markers={"release": release})],
+        normalise=False,
     )
     text = (
         f"Rule: E(end)/E(release) < {RELAXED:g} and the final shape equals the reference up to "
@@ -112,14 +120,16 @@ def fig7_rate(ctx: ReportContext) -> Section:
     ea = ra.energy[-1] if ra.energy is not None else None
     eb = rb.energy[-1] if rb.energy is not None else None
     fast, slow = f"fast: speed 1, {ra.t} steps", f"slow: speed 0.001, {rb.t} steps"
-    fig = lattices_figure(
+    fig = Recipe(
+        lattices_figure,
         {fast: xa, slow: xb},
         reference=X,
         leaders={fast: leader_positions(sa, xa), slow: leader_positions(sb, xb)},
     )
     R, c = rigid_fit(xa, xb)
     aligned = xa @ R.T + c
-    afig = lattices_figure(
+    afig = Recipe(
+        lattices_figure,
         {"slow": xb, "fast, rigidly moved onto slow": aligned},
         colors={"slow": "#D55E00", "fast, rigidly moved onto slow": "#0072B2"},
         leaders={

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import MODEL_LABELS, ErrorMap, errormap_figure, panels_figure
-from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import Figure, Recipe, ReportContext, Section, Table, fmt, register_section
 from ._prefetch import compare_job, register_jobs
 from ._rules import SHAPE_RMS_OK, overlay_rule
 from ._shapes import fe_panel, lattice_kind, leader_positions, scale, shape_error_rows
@@ -35,10 +35,10 @@ def fig8_overlay(ctx: ReportContext) -> Section:
         if m in cmp.u_models:
             panels.append(fe_panel(f"{kind} on {MODEL_LABELS[m]}", scene, cmp, m))
     shape_rows, best = shape_error_rows(cf, cs, U, "fig8-fni and fig8-sni")
-    emap = errormap_figure(_error_maps(sf, cf, cs, U), ncols=3)
+    emap = Recipe(errormap_figure, _error_maps(sf, cf, cs, U), ncols=3)
     rows.extend(shape_rows)
     rule = overlay_rule(best)
-    fig = panels_figure(panels, ncols=2, share=True)
+    fig = Recipe(panels_figure, panels, ncols=2, share=True)
     closest = rule["closest"]
     text = (
         f"Rule: the matching continuum reproduces the discrete equilibrium with rms / U < "

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..engine import DEE_FIT_FLOOR, StretchedExponentialFit, fit_stretched_exponential
 from ..figures import Series, energy_figure, snapshots_figure
-from ._context import Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import Figure, Recipe, ReportContext, Section, Table, fmt, register_section
 from ._rules import GOOD_FIT, RELAXED, RISE, decay_rule
 
 __all__ = ["fig9_12", "decay_fit", "PAPER_FIT", "WINDOWS", "SPECTRA", "SIZES"]
@@ -215,7 +215,7 @@ def fig9_12(ctx: ReportContext) -> Section:
     pick = [int(np.argmin(np.abs(steps - s))) for s in (0, 5, 20, steps[-1])]
     pseudo = [tuple(k) for k in scenes[0].model.pseudo_leaders]
     free = [np.array([r9.trajectory[k][p] for p in pseudo]).reshape(-1, 2) for k in pick]
-    snaps = snapshots_figure(r9.trajectory[pick], steps[pick], ncols=4, free_leaders=free)
+    snaps = Recipe(snapshots_figure, r9.trajectory[pick], steps[pick], ncols=4, free_leaders=free)
     t9 = np.arange(len(r9.energy), dtype=float)
     paper = Series(
         f"paper Fig 11: exp({PAPER_FIT[0]} t$^{{{PAPER_FIT[1]}}}$)",
@@ -223,12 +223,16 @@ def fig9_12(ctx: ReportContext) -> Section:
         np.exp(PAPER_FIT[0] * t9 ** PAPER_FIT[1]),
         color="#999999",
     )
-    efig = energy_figure(
-        [*series[:2], paper], title="Fig 9-11: DEE decay, stretched-exponential fits", xlog=True
+    efig = Recipe(
+        energy_figure,
+        [*series[:2], paper],
+        title="Fig 9-11: DEE decay, stretched-exponential fits",
+        xlog=True,
     )
     sev = recs["fig12-spontaneous-severe"]
     E12 = sev.energy
-    efig12 = energy_figure(
+    efig12 = Recipe(
+        energy_figure,
         [Series("fig12-spontaneous-severe", np.arange(len(E12), dtype=float), E12)],
         title="Fig 12: severe prestress, non-monotone DEE",
         xlog=True,
@@ -241,7 +245,9 @@ def fig9_12(ctx: ReportContext) -> Section:
             f = decay_fit(e)
             te = np.arange(len(e), dtype=float)
             spec.append(Series(label, te, e, fit=(f.a, f.b), fit_range=(0.0, f.t_end)))
-    sfig = energy_figure(spec, title="DEE decay from starts of different spectra", xlog=True)
+    sfig = Recipe(
+        energy_figure, spec, title="DEE decay from starts of different spectra", xlog=True
+    )
     amp = scenes[1].model.initial.amplitude
     rescaled = ctx.run(scenes[0], model=_variant(scenes[0], amplitude=amp), record=("energy",))
     decades = _decades(r9.energy, rescaled.energy)

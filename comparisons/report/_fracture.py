@@ -23,7 +23,7 @@ from ..figures import (
     crack_snapshots_figure,
     plateau_figure,
 )
-from ._context import NEVER, Figure, ReportContext, Section, Table, fmt, register_section
+from ._context import NEVER, Figure, Recipe, ReportContext, Section, Table, fmt, register_section
 from ._critical import critical_search, critical_study, digits
 from ._rules import (
     BALANCE_TOL,
@@ -80,7 +80,8 @@ def _held(scene: Any) -> np.ndarray:
 
 
 def _snapshots(scene: Any, rec: Any, times: list[int], title: str):
-    return crack_snapshots_figure(
+    return Recipe(
+        crack_snapshots_figure,
         rec.trajectory,
         rec.trajectory_steps,
         rec.broken,
@@ -130,8 +131,9 @@ def fig13(ctx: ReportContext) -> Section:
     t_stop = max(int(g.motion.end_time) for g in scene.model.leaders)
     pull = sum(float(g.motion.displacement(np.array([t_stop]))[0][0]) for g in scene.model.leaders)
     width = (scene.model.lattice.shape[0] - 1) * float(scene.model.lattice.spacing)
-    efig = crack_energy_figure(rec.energy, np.zeros(0), markers={"stop": t_stop})
-    lat_fig = broken_lattice_figure(
+    efig = Recipe(crack_energy_figure, rec.energy, np.zeros(0), markers={"stop": t_stop})
+    lat_fig = Recipe(
+        broken_lattice_figure,
         rec.positions,
         np.zeros((0, 2, 2), int),
         np.zeros(0, int),
@@ -240,7 +242,8 @@ def fig14_15(ctx: ReportContext) -> Section:
         )
         figs.append(
             Figure(
-                crack_history_figure(
+                Recipe(
+                    crack_history_figure,
                     h,
                     markers={"stop": 80}
                     | (
@@ -381,12 +384,21 @@ def _search_rows(ctx: ReportContext, scene: Any) -> list[list[Any]]:
 
 @register_section(160, "Fig 16/17: notched uniaxial pull, stable crack, Griffith estimates")
 def fig16_17(ctx: ReportContext) -> Section:
-    from ..engine import griffith_for_model
+    from ..engine import griffith_for_model, notched_twin
 
     scene = ctx.scene("fig16-notch")
     rec = ctx.run(scene, record=("energy", "broken", "trajectory"))
     h = _history(scene, rec)
-    g = griffith_for_model(scene.model, rec)
+    tol, most = 1e-10, 100_000  # the notched twin stepped to equilibrium, cached
+    twin = ctx.run(
+        scene,
+        model=notched_twin(scene.model),
+        until_equilibrium=True,
+        tol=tol,
+        max_steps=most,
+        record=("final",),
+    )
+    g = griffith_for_model(scene.model, rec, tol=tol, max_steps=most, notched=twin)
     t_stop = max(int(gr.motion.end_time) for gr in scene.model.leaders)
     last = h.growth_stopped()
     rule = notch_rule(h.split_step, last, rec.t, g.balance_notched, g.l)
@@ -397,7 +409,8 @@ def fig16_17(ctx: ReportContext) -> Section:
     t_eq = int(settled.t) if settled.equilibrium_reached else None
     figs = [
         Figure(
-            broken_lattice_figure(
+            Recipe(
+                broken_lattice_figure,
                 rec.positions,
                 rec.broken,
                 rec.broken_step,
@@ -410,7 +423,7 @@ def fig16_17(ctx: ReportContext) -> Section:
             "frame open red circles).",
         ),
         Figure(
-            crack_energy_figure(rec.energy, rec.broken_step, markers={"stop": t_stop}),
+            Recipe(crack_energy_figure, rec.energy, rec.broken_step, markers={"stop": t_stop}),
             "DEE history with the break events and the cumulative broken count.",
         ),
     ]
@@ -525,8 +538,11 @@ def fig18(ctx: ReportContext) -> Section:
     fit = study.fit
     figs = [
         Figure(
-            crack_energy_figure(
-                e, rec.broken_step, markers={"stop": t_stop, "opening": p.t_open or 0}
+            Recipe(
+                crack_energy_figure,
+                e,
+                rec.broken_step,
+                markers={"stop": t_stop, "opening": p.t_open or 0},
             ),
             "DEE history: loading, the almost flat plateau, the abrupt opening.",
         ),
@@ -540,7 +556,7 @@ def fig18(ctx: ReportContext) -> Section:
             "Snapshots: the stop, mid-plateau, the split, the end.",
         ),
         Figure(
-            plateau_figure(study, title="plateau growth near s_c"),
+            Recipe(plateau_figure, study, title="plateau growth near s_c"),
             "Plateau duration against s_c - s_f with the two fitted laws.",
         ),
     ]

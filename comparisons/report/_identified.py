@@ -29,6 +29,7 @@ from ..figures import (
 )
 from ._context import (
     Figure,
+    Recipe,
     ReportConfig,
     ReportContext,
     Section,
@@ -455,7 +456,7 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
                         lead,
                     )
                 )
-    emap = errormap_figure(maps, ncols=3)
+    emap = Recipe(errormap_figure, maps, ncols=3)
     panels = []
     for kind in ("FNI", "SNI"):
         scene_name, paper = LATTICES[kind]
@@ -477,7 +478,7 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
                 leaders=lead,
             )
         )
-    overlay = panels_figure(panels, ncols=2, share=True)
+    overlay = Recipe(panels_figure, panels, ncols=2, share=True)
     prof = {
         f"{kind} (patch {small(per['second_gradient'].values.get('patch'))} a)": per[
             "second_gradient"
@@ -503,7 +504,7 @@ def _figures(ctx: ReportContext, fits: dict[str, dict[str, Fit]]) -> list[Figure
     ] + (
         [
             Figure(
-                length_profile_figure(prof),
+                Recipe(length_profile_figure, prof),
                 "Second gradient: rms / U over the gradient length l at the patch given per "
                 "lattice (open circle: the smallest l, the Cauchy limit; dot: the best l).",
             )

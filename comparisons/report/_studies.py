@@ -16,7 +16,7 @@ import contextlib
 import datetime as _dt
 from pathlib import Path
 
-from ._context import Figure, ReportContext, Section, Table, register_section
+from ._context import Figure, Recipe, ReportContext, Section, Table, register_section
 
 __all__ = ["STUDIES", "parameter_studies", "study_folder"]
 
@@ -80,7 +80,7 @@ def _shared_client(ctx: ReportContext, stack: contextlib.ExitStack):
 
 @register_section(290, "Parameter studies: phase diagram, plateau growth, size convergence")
 def parameter_studies(ctx: ReportContext) -> Section:
-    from ..sweep import sweep_result
+    from ..sweep import read_sweep, sweep_figure
 
     figures, rows = [], []
     with contextlib.ExitStack() as stack:
@@ -90,10 +90,11 @@ def parameter_studies(ctx: ReportContext) -> Section:
             if folder is None:
                 rows.append([name, "-", "-", how])
                 continue
-            res = sweep_result(folder, column if column in _columns(folder) else None)
-            ok = sum(1 for r in res.table.rows if r.get("status") == "ok")
-            rows.append([name, len(res.table.rows), ok, how])
-            figures.append(Figure(res.figure, f"{caption} ({how})."))
+            table = read_sweep(folder)
+            drawn = column if column in table.header else None
+            ok = sum(1 for r in table.rows if r.get("status") == "ok")
+            rows.append([name, len(table.rows), ok, how])
+            figures.append(Figure(Recipe(sweep_figure, table, drawn), f"{caption} ({how})."))
     return Section(
         title="",
         claim=(
@@ -110,9 +111,3 @@ def parameter_studies(ctx: ReportContext) -> Section:
             "section."
         ),
     )
-
-
-def _columns(folder: Path) -> set[str]:
-    from ..sweep import read_sweep
-
-    return set(read_sweep(folder).header)

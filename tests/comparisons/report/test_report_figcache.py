@@ -170,3 +170,129 @@ def test_the_cli_passes_its_worker_count_to_the_renderer(tmp_path, monkeypatch) 
     monkeypatch.setenv("CENTROID_FE_CACHE", str(tmp_path / "cache"))
     assert main(["report", "--out", str(tmp_path / "r.pdf"), "--quiet", "--workers", "1"]) == 0
     assert seen == [1]
+
+
+# ----------------------------------------------------------------- recipes
+
+
+def _series(rate: float = 0.1) -> list:
+    t = np.arange(50, dtype=float)
+    return [P.Series("decay", t, np.exp(-rate * t))]
+
+
+def test_a_stored_recipe_is_never_built_and_keeps_its_size(tmp_path) -> None:
+    with P.figure_style():
+        first = FC.Recipe(P.energy_figure, _series(), title="t")
+        svgs, stats = FC.render_svgs([first], root=tmp_path, workers=1)
+        assert first.built and stats.rendered == 1
+        size = tuple(float(v) for v in first.figure().get_size_inches())
+        again = FC.Recipe(P.energy_figure, _series(), title="t")
+        r = FC.FigureRenderer(root=tmp_path, workers=1)
+        r.add([again])
+        back, stats = r.finish()
+    assert not again.built and (stats.hits, stats.rendered) == (1, 0)
+    assert back == svgs and r.sizes == [size]
+
+
+def test_a_recipe_key_follows_its_builder_inputs_and_rc() -> None:
+    with P.figure_style():
+        key = FC.recipe_key(FC.Recipe(P.energy_figure, _series(), title="t"))
+        assert key == FC.recipe_key(FC.Recipe(P.energy_figure, _series(), title="t"))
+        assert key != FC.recipe_key(FC.Recipe(P.energy_figure, _series(0.2), title="t"))
+        assert key != FC.recipe_key(FC.Recipe(P.energy_figure, _series(), title="u"))
+        assert key != FC.recipe_key(FC.Recipe(P.crack_energy_figure, _series(), title="t"))
+    assert key != FC.recipe_key(FC.Recipe(P.energy_figure, _series(), title="t"))  # other rc
+
+
+def test_a_recipe_key_agrees_between_processes_with_other_hash_seeds() -> None:
+    script = textwrap.dedent(
+        """
+        import numpy as np
+        from comparisons import figures as P
+        from comparisons.report._figcache import Recipe, recipe_key
+        with P.figure_style():
+            t = np.arange(50, dtype=float)
+            s = [P.Series("decay", t, np.exp(-0.1 * t))]
+            print(recipe_key(Recipe(P.energy_figure, s, title="t", extra={"b", "a", "c"})))
+        """
+    )
+    keys = set()
+    for seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": os.getcwd()}
+        out = subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+        )
+        keys.add(out.stdout.strip())
+    assert len(keys) == 1 and len(keys.pop()) == 64
+
+
+def _local_builder(rate):  # a test module's builder: not the toolkit's code
+    return _decay(rate)
+
+
+def test_a_recipe_the_key_cannot_see_through_is_built_and_keyed_by_content(tmp_path) -> None:
+    """A closure, a lambda or a builder outside the toolkit may read what its inputs do not
+    show: such a recipe has no recipe key, is built at once and cached by its content."""
+    with P.figure_style():
+        for r in (
+            FC.Recipe(_local_builder, 0.1),
+            FC.Recipe(lambda: _decay(0.1)),
+            FC.Recipe(P.energy_figure, _series(), title=lambda: "not picklable"),
+        ):
+            assert FC.recipe_key(r) is None
+        a = FC.Recipe(_local_builder, 0.1)
+        _, stats = FC.render_svgs([a], root=tmp_path, workers=1)
+        assert a.built and stats.rendered == 1
+        b = FC.Recipe(_local_builder, 0.1)
+        _, stats = FC.render_svgs([b], root=tmp_path, workers=1)
+    assert b.built and stats.hits == 1  # the same content: found under its figure key
+
+
+def test_an_entry_without_a_size_is_a_miss(tmp_path) -> None:
+    from comparisons.engine._store import Store
+
+    with P.figure_style():
+        r = FC.Recipe(P.energy_figure, _series())
+        key = FC.recipe_key(r)
+        svg = FC.svg_bytes(_decay())
+        store = Store(FC.FIGURE_NAMESPACE, tmp_path, compressed=True)
+        store.put(key, {"svg": np.frombuffer(svg, dtype=np.uint8)}, {"bytes": len(svg)})
+        _, stats = FC.render_svgs([r], root=tmp_path, workers=1)
+    assert r.built and (stats.hits, stats.rendered, stats.damaged) == (0, 1, 1)
+
+
+def test_a_section_figure_of_a_recipe_is_built_on_first_use() -> None:
+    import comparisons.report as R
+
+    with P.figure_style():
+        r = FC.Recipe(P.energy_figure, _series())
+    f = R.Figure(r, "caption")
+    assert not r.built
+    fig = f.fig
+    assert r.built and f.fig is fig and fig.get_size_inches()[0] > 0
+
+
+def test_a_warm_report_builds_none_of_its_recipes(tmp_path, monkeypatch) -> None:
+    import comparisons.report as R
+    from comparisons.report import _context as report_context
+
+    R.load_extensions()
+    monkeypatch.setattr(report_context, "_REGISTRY", [])
+    made = []
+
+    @R.register_section(10, "Recipes")
+    def recipes(ctx):
+        rs = [R.Recipe(P.energy_figure, _series(r)) for r in (0.1, 0.2)]
+        made.append(rs)
+        return R.Section(title="", figures=[R.Figure(rs[0], "a"), R.Figure(rs[1], "b")])
+
+    config = R.ReportConfig(cache_dir=tmp_path / "cache", progress=False, workers=1)
+    cold = R.build_report(tmp_path / "cold.pdf", config)
+    warm = R.build_report(tmp_path / "warm.pdf", config)
+    assert [r.built for r in made[0]] == [True, True]
+    assert [r.built for r in made[1]] == [False, False]
+    assert warm.timings["figures cached"] == 2 and warm.pages == cold.pages
+    assert warm.source.count("figure-") == cold.source.count("figure-") > 0
+    # the Typst source places each figure at the size it was drawn, from the cache too
+    placed = [[ln for ln in b.source.splitlines() if "image(" in ln] for b in (cold, warm)]
+    assert len(placed[0]) == 2 and placed[0] == placed[1]

@@ -192,3 +192,23 @@ def test_fig18_threshold_is_just_below_the_critical_one(runs):
         fig16, fracture=dataclasses.replace(fig16.fracture, threshold=s_f + 2e-11)
     )
     assert not discrete.simulate(above, steps=1400).split
+
+
+def test_griffith_takes_the_notched_twin_run_it_is_given(runs) -> None:
+    """A caller's cached run of :func:`notched_twin` gives the table of stepping it here,
+    and that run is the one used."""
+    from comparisons.engine import notched_twin
+
+    scene, res = runs["fig16-notch"]
+    twin = notched_twin(scene.model)
+    assert twin.fracture.threshold == 1e100
+    assert twin.fracture.defects == scene.model.fracture.defects
+    run = discrete.simulate(twin, until_equilibrium=True, tol=1e-10, max_steps=100_000)
+    here = griffith_for_model(scene.model, res)
+    given = griffith_for_model(scene.model, res, notched=run)
+    assert given.energy_notched == here.energy_notched
+    assert given.balance_notched == here.balance_notched
+    moved = dataclasses.replace(run, positions=run.positions * 1.01)
+    assert griffith_for_model(scene.model, res, notched=moved).energy_notched != (
+        here.energy_notched
+    )
