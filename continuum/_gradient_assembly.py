@@ -5,9 +5,10 @@ The one-length stiffness is ``K(l) = K0 + l^2 K1``: ``K0`` the Lamé energy of
 (:func:`lame_blocks`); Mindlin's form II contracts the full strain gradient
 ``k_ijk`` with :func:`~continuum._mindlin.mindlin_matrix`.  Without body force
 the two parts are assembled apart (:func:`lame_split_stiffness`), on one shared
-sparsity structure, and :func:`one_length_stiffness` keeps
-the parts of the last mesh and material (a one-entry memo keyed by content), so
-that a new length on that mesh costs no assembly.  Quadrature ``intorder=8``
+sparsity structure, and :func:`one_length_parts` keeps the parts of the last mesh
+and material (a one-entry memo keyed by content) with the mesh's basis and the
+parts reduced to the free DOFs, so that a new length on that mesh costs no
+assembly, no basis and no slicing.  Quadrature ``intorder=8``
 integrates the degree-8 integrand ``grad u . grad v`` of quintic elements
 exactly on straight triangles.
 """
@@ -17,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import threading
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -29,7 +31,8 @@ __all__ = [
     "gradient_stiffness",
     "lame_blocks",
     "lame_split_stiffness",
-    "one_length_stiffness",
+    "one_length_parts",
+    "SplitParts",
     "clear_stiffness_memo",
 ]
 
@@ -245,8 +248,54 @@ def lame_split_stiffness(
 # ---------------------------------------------------------------------------
 # one-entry memo of the split one-length stiffness
 # ---------------------------------------------------------------------------
-#: ``(key, K0, K1)`` of the last one-length assembly without body force, or None
-_SPLIT_MEMO: tuple[tuple, sp.csr_matrix, sp.csr_matrix] | None = None
+@dataclass
+class SplitParts:
+    """The one-length stiffness parts of one mapped mesh and material, and what every
+    solve with another length on them reuses: the basis, and the stiffness reduced to
+    the free DOFs of the last Dirichlet set.
+
+    ``K0`` and ``K1`` share one sparsity structure, so each sum, sliced or not, is
+    formed entry by entry the same way whether the parts were just assembled or
+    memoised: a result never depends on a memo hit.
+    """
+
+    mesh: Any
+    basis: Any
+    K0: sp.csr_matrix
+    K1: sp.csr_matrix
+    _reduced: tuple | None = field(default=None, repr=False)
+
+    def stiffness(self, length: float) -> sp.csr_matrix:
+        """``K0 + length^2 K1`` (own index arrays: the parts' must stay untouched)."""
+        K0, K1 = self.K0, self.K1
+        data = K0.data + length**2 * K1.data
+        return sp.csr_matrix((data, K0.indices.copy(), K0.indptr.copy()), shape=K0.shape)
+
+    def reduced(
+        self, fixed: np.ndarray, length: float
+    ) -> tuple[np.ndarray, sp.csr_matrix, sp.csr_matrix]:
+        """Free DOFs and the stiffness rows of the free DOFs, at their columns and at the
+        ``fixed`` ones (the slicing is kept for the last ``fixed`` set)."""
+        got = self._reduced
+        if got is None or not np.array_equal(got[0], fixed):
+            K0, K1 = self.K0, self.K1
+            both = sp.csr_matrix((K0.data + 1j * K1.data, K0.indices, K0.indptr), shape=K0.shape)
+            free = np.setdiff1d(np.arange(K0.shape[0]), fixed)
+            rows = both[free]
+            got = (np.array(fixed), free, rows[:, free].tocsr(), rows[:, fixed].tocsr())
+            self._reduced = got
+        _, free, ff, fd = got
+        return free, _at_length(ff, length), _at_length(fd, length)
+
+
+def _at_length(both: sp.csr_matrix, length: float) -> sp.csr_matrix:
+    """``K0 + length^2 K1`` of a matrix holding ``K0 + i K1``."""
+    data = both.data.real + length**2 * both.data.imag
+    return sp.csr_matrix((data, both.indices.copy(), both.indptr.copy()), shape=both.shape)
+
+
+#: ``(key, SplitParts)`` of the last one-length assembly without body force, or None
+_SPLIT_MEMO: tuple[tuple, SplitParts] | None = None
 _SPLIT_LOCK = threading.Lock()
 
 
@@ -267,32 +316,32 @@ def _memo_key(mmesh: Any, lam: float, mu: float, intorder: int, local: bool) -> 
     return (h.hexdigest(), float(lam), float(mu), int(intorder), bool(local))
 
 
-def one_length_stiffness(
-    basis: Any, mmesh: Any, material: Material, length: float, intorder: int, local: bool
-) -> tuple[sp.csr_matrix, bool]:
-    """One-length stiffness ``K0 + length^2 K1`` on ``basis``'s mesh, and whether the memo hit.
+def one_length_parts(
+    mmesh: Any,
+    material: Material,
+    intorder: int,
+    local: bool,
+    new_basis: Callable[[Any], Any],
+) -> tuple[SplitParts, bool]:
+    """The split one-length stiffness of ``mmesh`` and ``material``, and whether the memo hit.
 
     The parts come from the one-entry memo when its key (the content of
-    ``mmesh.p`` and ``mmesh.t``, ``lam``, ``mu``, ``intorder``, ``local``, the
-    DOF count) matches, else from :func:`lame_split_stiffness`, which then
-    replaces the entry.  ``mmesh`` is the mesh of ``basis`` and ``local`` the
-    monomial choice of its element; ``length`` is in mesh units.  The sum is
-    formed the same way on a hit and a miss, so the result does not depend on it.
+    ``mmesh.p`` and ``mmesh.t``, ``lam``, ``mu``, ``intorder``, ``local``)
+    matches; a hit also gives the memoised mesh object and its basis (the
+    element is bound to that mesh). Else ``new_basis(mmesh)`` is built and
+    assembled (:func:`lame_split_stiffness`), and the entry is replaced.
+    ``local`` is the monomial choice of the basis's element.
     """
     global _SPLIT_MEMO
     lam, mu = material.lame()
-    key = (*_memo_key(mmesh, lam, mu, intorder, local), int(basis.N))
+    key = _memo_key(mmesh, lam, mu, intorder, local)
     with _SPLIT_LOCK:
         memo = _SPLIT_MEMO
-    hit = memo is not None and memo[0] == key
-    if hit:
-        _, K0, K1 = memo
-    else:
-        K0, K1 = lame_split_stiffness(basis, material, intorder=intorder)
-        with _SPLIT_LOCK:
-            _SPLIT_MEMO = (key, K0, K1)
-    # own index arrays: the memoised parts share theirs and must stay untouched
-    K = sp.csr_matrix(
-        (K0.data + length**2 * K1.data, K0.indices.copy(), K0.indptr.copy()), shape=K0.shape
-    )
-    return K, hit
+    if memo is not None and memo[0] == key:
+        return memo[1], True
+    basis = new_basis(mmesh)
+    K0, K1 = lame_split_stiffness(basis, material, intorder=intorder)
+    parts = SplitParts(mmesh, basis, K0, K1)
+    with _SPLIT_LOCK:
+        _SPLIT_MEMO = (key, parts)
+    return parts, False

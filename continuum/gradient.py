@@ -41,8 +41,10 @@ Two properties of scikit-fem's Argyris element are handled here:
 
 Repeated solves on one mesh: without body force the one-length stiffness is
 always built as ``K0 + l^2 K1`` from parts memoised for the last mesh and
-material (:func:`~continuum._gradient_assembly.one_length_stiffness`), so a
-solve with another length on that mesh does no assembly.
+material (:func:`~continuum._gradient_assembly.one_length_parts`), with that
+mesh's basis and the parts reduced to its free DOFs, so a solve with another
+length on that mesh does no assembly, builds no basis and slices nothing; it
+factorises.
 
 Boundary conditions act on the Argyris DOFs (:mod:`continuum._gradient_bc`).
 The work is split by job: the constants of form II in :mod:`continuum._mindlin`,
@@ -61,7 +63,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ._gradient_assembly import clear_stiffness_memo, gradient_stiffness, one_length_stiffness
+from ._gradient_assembly import clear_stiffness_memo, gradient_stiffness, one_length_parts
 from ._gradient_bc import gradient_dirichlet
 from ._gradient_mesh import mapped_mesh, new_basis, refine_towards, singular_points
 from ._mindlin import mindlin_matrix, one_length_constants
@@ -105,8 +107,14 @@ def _solve_reduced(
             "broken mesh; prescribe enough displacements"
         )
     s = 1.0 / np.sqrt(diag)
-    S = sp.diags(s)
-    As = (S @ A @ S).tocsc()
+    # S A S entry by entry, (s_i a_ij) s_j as the products with diag(s) form it, and
+    # like them without the stored zeros (the pattern sets SuperLU's ordering)
+    A = A.tocsr()
+    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+    data = (s[rows] * A.data) * s[A.indices]
+    As = sp.csr_matrix((data, A.indices.copy(), A.indptr.copy()), shape=A.shape)
+    As.eliminate_zeros()
+    As = As.tocsc()
     bs = s * b
     try:
         lu = spla.splu(
@@ -232,13 +240,6 @@ def solve_gradient(
     mmesh = mapped_mesh(mesh, centre, scale)
     timings["mesh"] = time.perf_counter() - t0
 
-    t0 = time.perf_counter()
-    # a cheap quadrature for the returned basis: it serves point evaluation;
-    # the stiffness uses its own ``intorder`` tables chunk by chunk
-    basis = new_basis(mmesh, intorder=1, local=local_monomials)
-    timings["basis"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
     length = material.length / scale
     mindlin = None
     if material.mindlin is not None:
@@ -249,13 +250,23 @@ def solve_gradient(
         def f_mapped(x: np.ndarray, y: np.ndarray) -> np.ndarray:
             return scale * np.asarray(body_force(centre[0] + scale * x, centre[1] + scale * y))
 
-    memo_hit = None
+    def basis_of(m: Any) -> Any:
+        # a cheap quadrature for the returned basis: it serves point evaluation;
+        # the stiffness uses its own ``intorder`` tables chunk by chunk
+        return new_basis(m, intorder=1, local=local_monomials)
+
+    memo_hit, parts = None, None
+    t0 = time.perf_counter()
     if mindlin is None and f_mapped is None:
-        K, memo_hit = one_length_stiffness(
-            basis, mmesh, material, length, intorder, local_monomials
-        )
-        f = np.zeros(basis.N)
+        # the parts, the basis and the reduced slicing of the last mesh and material
+        parts, memo_hit = one_length_parts(mmesh, material, intorder, local_monomials, basis_of)
+        mmesh, basis = parts.mesh, parts.basis
+        K = parts.stiffness(length)
+        f = None
     else:
+        basis = basis_of(mmesh)
+        timings["basis"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
         K, f = gradient_stiffness(
             basis, material, length=length, mindlin=mindlin, body_force=f_mapped, intorder=intorder
         )
@@ -265,10 +276,14 @@ def solve_gradient(
     t0 = time.perf_counter()
     u = np.zeros(basis.N)
     u[D] = uD
-    free = np.setdiff1d(np.arange(basis.N), D)
-    Kf = K[free]
-    b = f[free] - Kf[:, D] @ uD
-    x, info = _solve_reduced(Kf[:, free].tocsr(), b, condition=condition)
+    if parts is not None:
+        free, Kff, KfD = parts.reduced(D, length)
+        b = np.zeros(len(free)) - KfD @ uD  # as f[free] - ... with f = 0, to the bit
+    else:
+        free = np.setdiff1d(np.arange(basis.N), D)
+        Kf = K[free]
+        Kff, b = Kf[:, free].tocsr(), f[free] - Kf[:, D] @ uD
+    x, info = _solve_reduced(Kff, b, condition=condition)
     u[free] = x
     timings["solve"] = time.perf_counter() - t0
     if not (np.isfinite(info["residual"]) and info["residual"] <= RESIDUAL_LIMIT):

@@ -121,17 +121,18 @@ def _plan(ctx: ReportContext) -> dict[str, Any]:
     }
 
 
-def _fits(ctx: ReportContext, scene: Any, plan: dict, caches: tuple, *, sg: bool, cauchy: bool):
-    """``{model: Fit}`` of one scene: homogenized patch, Cauchy, second-gradient scan."""
+def _fits(ctx: ReportContext, scene: Any, plan: dict, caches: tuple, *, models: tuple[str, ...]):
+    """``{model: Fit}`` of one scene for ``models``: the homogenized patch, Cauchy, and the
+    second-gradient scan (at the homogenized patch, so ``models`` then holds that too)."""
     cache, store = caches
     out: dict[str, Fit] = {}
-    if sg or "homogenized" in scene.continuum.models:
+    if "homogenized" in models:
         ctx.status(f"{scene.name}: identifying the homogenized patch")
         out["homogenized"] = fit_model(scene, "homogenized", ("patch",), cache, store)
-    if cauchy:
+    if "cauchy" in models:
         ctx.status(f"{scene.name}: identifying Cauchy {', '.join(plan['cauchy'])}")
         out["cauchy"] = fit_model(scene, "cauchy", plan["cauchy"], cache, store)
-    if sg:
+    if "second_gradient" in models:
         ctx.status(f"{scene.name}: second gradient over l")
         out["second_gradient"] = scan_length(
             scene,
@@ -165,17 +166,30 @@ def _hull(m: dict[str, float] | None) -> float | None:
     return None if m is None else float(m["hull_defect"])
 
 
-def _jobs(ctx: ReportContext) -> list[tuple[str, bool, bool]]:
-    """``(scene, second gradient, Cauchy)`` of every scene fitted, in the helper's order."""
+def _jobs(ctx: ReportContext) -> list[tuple[str, tuple[str, ...]]]:
+    """``(scene, models)`` of every job, in the helper's order.
+
+    A scene's fits are two jobs: the homogenized patch with the second-gradient scan
+    it holds (the long one), and the Cauchy fit. The long jobs come first: the
+    helper takes the queue from the front and the section from the back, so that
+    the two meet over short jobs and neither waits long for the other's last one.
+    """
     plan = _plan(ctx)
-    out = [
+    scenes = [
         (LATTICES[kind][0], kind != "FNI" or plan["sg_for_fni"], True) for kind in plan["lattices"]
     ]
-    return out + [("fig5-static-fni", False, True), ("fig5-static-sni", True, False)]
+    scenes += [("fig5-static-fni", False, True), ("fig5-static-sni", True, False)]
+    long, short = [], []
+    for name, sg, cauchy in scenes:
+        if sg or "homogenized" in ctx.scene(name).continuum.models:
+            long.append((name, ("homogenized", "second_gradient") if sg else ("homogenized",)))
+        if cauchy:
+            short.append((name, ("cauchy",)))
+    return long + short
 
 
-def _job_name(scene: str) -> str:
-    return f"identify {scene}"
+def _job_name(scene: str, models: tuple[str, ...]) -> str:
+    return f"identify {scene}: {', '.join(models)}"
 
 
 def _caches(ctx: ReportContext) -> tuple[FECache, Store]:
@@ -185,17 +199,17 @@ def _caches(ctx: ReportContext) -> tuple[FECache, Store]:
     )
 
 
-def _fit_job(config: ReportConfig, scene: str, sg: bool, cauchy: bool) -> None:
-    """In the helper: one scene's fits, for their side effect (the filled caches)."""
+def _fit_job(config: ReportConfig, scene: str, models: tuple[str, ...]) -> None:
+    """In the helper: one job's fits, for their side effect (the filled caches)."""
     ctx = ReportContext(config)
-    _fits(ctx, ctx.scene(scene), _plan(ctx), _caches(ctx), sg=sg, cauchy=cauchy)
+    _fits(ctx, ctx.scene(scene), _plan(ctx), _caches(ctx), models=models)
 
 
-def _job(ctx: ReportContext, scene: str, sg: bool, cauchy: bool) -> Job:
+def _job(ctx: ReportContext, scene: str, models: tuple[str, ...]) -> Job:
     """The helper's job of one scene's fits; its mark is keyed by all they depend on."""
     config = dataclasses.replace(ctx.config, cache_dir=ctx.cache_dir, progress=False)
-    key = result_key("job", ctx.scene(scene), plan=_plan(ctx), sg=sg, cauchy=cauchy)
-    return Job(_job_name(scene), _fit_job, (config, scene, sg, cauchy), key)
+    key = result_key("job", ctx.scene(scene), plan=_plan(ctx), fitted=list(models))
+    return Job(_job_name(scene, models), _fit_job, (config, scene, models), key)
 
 
 #: The second-gradient comparisons at the scenes' parameters the section reads
@@ -220,13 +234,17 @@ def _fit_all(ctx: ReportContext) -> dict[str, dict[str, Fit]]:
     """
     plan, caches = _plan(ctx), _caches(ctx)
     done: dict[str, dict[str, Fit]] = {}
-    for scene, sg, cauchy in reversed(_jobs(ctx)):
+    for scene, models in reversed(_jobs(ctx)):
         if ctx.prefetch is not None:
-            ctx.prefetch.wait(_job_name(scene))
-        done[scene] = _fits(ctx, ctx.scene(scene), plan, caches, sg=sg, cauchy=cauchy)
+            ctx.prefetch.wait(_job_name(scene, models))
+        got = _fits(ctx, ctx.scene(scene), plan, caches, models=models)
+        done.setdefault(scene, {}).update(got)
         if ctx.prefetch is not None:
-            ctx.prefetch.done(_job(ctx, scene, sg, cauchy))
-    return done
+            ctx.prefetch.done(_job(ctx, scene, models))
+    order = ("homogenized", "cauchy", "second_gradient")  # as the tables list them
+    return {
+        scene: {m: per[m] for m in sorted(per, key=order.index)} for scene, per in done.items()
+    }
 
 
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")

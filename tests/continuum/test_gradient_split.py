@@ -176,3 +176,28 @@ def test_registry_passes_condition_through():
     assert off.info["condition"] is None
     assert on.info["condition"] is not None and on.info["condition"] > 1
     assert np.array_equal(off.u, on.u)
+
+
+def test_a_memo_hit_reuses_the_basis_and_the_reduced_slicing_of_its_dirichlet_set(monkeypatch):
+    built = []
+    real = gradient.new_basis
+    monkeypatch.setattr(gradient, "new_basis", lambda *a, **k: built.append(1) or real(*a, **k))
+    mesh = tensor_mesh(DOM, 4, 2)
+    a = Material(young=1.0, poisson=0.25, length=0.3)
+    b = Material(young=1.0, poisson=0.25, length=0.8)
+    first = solve_gradient(PROB, a, mesh=mesh)
+    (_, parts) = assembly._SPLIT_MEMO
+    sliced = parts._reduced
+    hit = solve_gradient(PROB, b, mesh=mesh)
+    assert len(built) == 1 and hit.basis is first.basis and hit.mesh is first.mesh
+    assert parts._reduced is sliced  # the same Dirichlet set: not sliced again
+    # another Dirichlet set on the same mesh and material: sliced anew, as a cold solve
+    other = Problem(DOM, (EdgeLoad("bottom", clamped=True), EdgeLoad("top", (0.05, 0.1))))
+    moved = solve_gradient(other, b, mesh=mesh)
+    assert moved.info["stiffness_memo"] is True and parts._reduced is not sliced
+    clear_stiffness_memo()
+    cold = solve_gradient(other, b, mesh=mesh)
+    assert np.array_equal(moved.u, cold.u) and moved.energy == cold.energy
+    clear_stiffness_memo()
+    again = solve_gradient(PROB, b, mesh=mesh)
+    assert np.array_equal(hit.u, again.u) and hit.energy == again.energy  # to the bit

@@ -109,15 +109,23 @@ def test_only_the_jobs_of_the_sections_built_are_queued(tmp_path, monkeypatch):
     Prefetcher.for_build(ctx, ["Fig 13: uniaxial"])
     assert got == []
     Prefetcher.for_build(ctx, [IDENTIFIED])
-    fits = [f"identify {s}" for s, _, _ in I._jobs(ctx)]
-    assert fits == ["identify fig8-fni", "identify fig8-sni"] + [
-        "identify fig5-static-fni",
-        "identify fig5-static-sni",
-    ]
+    fits = [I._job_name(s, m) for s, m in I._jobs(ctx)]
+    assert fits == [
+        "identify fig8-fni: homogenized",
+        "identify fig8-sni: homogenized, second_gradient",
+        "identify fig5-static-sni: homogenized, second_gradient",
+        "identify fig8-fni: cauchy",
+        "identify fig8-sni: cauchy",
+        "identify fig5-static-fni: cauchy",
+    ]  # the long jobs first: the section takes the short ones from the back
     full = R.ReportContext(R.ReportConfig(cache_dir=tmp_path / "cache", workers=2))
-    assert sorted(s for s, _, _ in I._jobs(full)) == sorted(
-        [sc for sc, _ in I.LATTICES.values()] + ["fig5-static-fni", "fig5-static-sni"]
-    )
+    scenes = [sc for sc, _ in I.LATTICES.values()]
+    assert {(s, m) for s, m in I._jobs(full)} == {
+        *((sc, ("homogenized", "second_gradient")) for sc in scenes),
+        *((sc, ("cauchy",)) for sc in scenes),
+        ("fig5-static-fni", ("cauchy",)),
+        ("fig5-static-sni", ("homogenized", "second_gradient")),
+    }
     assert got == list(I.COMPARED) + fits  # the comparisons it reads first
 
 
@@ -205,7 +213,7 @@ def test_the_section_takes_its_jobs_from_the_back_and_marks_each(tmp_path, monke
 
     ctx.prefetch = Spy()
     monkeypatch.setattr(
-        I, "_fits", lambda ctx, scene, plan, caches, *, sg, cauchy: {"sg": sg, "cauchy": cauchy}
+        I, "_fits", lambda ctx, scene, plan, caches, *, models: {m: (scene.name, m) for m in models}
     )
     got = I._fit_all(ctx)
     jobs = [j for j in I._section_jobs(ctx) if j.name.startswith("identify ")]
@@ -213,7 +221,12 @@ def test_the_section_takes_its_jobs_from_the_back_and_marks_each(tmp_path, monke
     for job in reversed(jobs):
         want += [("wait", job.name), ("done", job.name, job.key)]
     assert calls == want
-    assert got == {s: {"sg": sg, "cauchy": c} for s, sg, c in I._jobs(ctx)}
+    want_fits: dict = {}
+    for s, models in I._jobs(ctx):
+        want_fits.setdefault(s, {}).update({m: (s, m) for m in models})
+    assert got == want_fits
+    for per in got.values():  # every scene's fits in the order the tables list them
+        assert list(per) == [m for m in ("homogenized", "cauchy", "second_gradient") if m in per]
 
 
 def test_a_jobs_mark_changes_with_what_the_fits_depend_on(tmp_path):
@@ -222,8 +235,9 @@ def test_a_jobs_mark_changes_with_what_the_fits_depend_on(tmp_path):
         j.name: j.key
         for j in I._section_jobs(R.ReportContext(R.ReportConfig(cache_dir=tmp_path / "cache")))
     }
-    assert tiny.keys() <= full.keys()
-    assert all(tiny[n] != full[n] for n in tiny)  # another plan (lengths, fitted names)
+    common = tiny.keys() & full.keys()
+    assert len(common) >= len(tiny) - 1  # FNI's scan is in the full plan only
+    assert all(tiny[n] != full[n] for n in common)  # another plan (lengths, fitted names)
     assert len(set(full.values())) == len(full)  # every scene its own mark
 
 
@@ -237,11 +251,10 @@ def test_fits_done_in_the_helper_are_read_by_the_section_without_refitting(
         alone_ctx.scene("fig5-static-fni"),
         I._plan(alone_ctx),
         I._caches(alone_ctx),
-        sg=False,
-        cauchy=True,
+        models=("cauchy",),
     )
     ctx = _ctx(tmp_path / "helped", workers=2)
-    job = next(j for j in I._section_jobs(ctx) if j.name == "identify fig5-static-fni")
+    job = next(j for j in I._section_jobs(ctx) if j.name == "identify fig5-static-fni: cauchy")
     pre = Prefetcher(ctx.cache_dir)
     try:
         assert pre.start([job]) == [job.name]
@@ -256,7 +269,7 @@ def test_fits_done_in_the_helper_are_read_by_the_section_without_refitting(
 
     monkeypatch.setattr(F, "identify", refit)
     got = I._fits(
-        ctx, ctx.scene("fig5-static-fni"), I._plan(ctx), I._caches(ctx), sg=False, cauchy=True
+        ctx, ctx.scene("fig5-static-fni"), I._plan(ctx), I._caches(ctx), models=("cauchy",)
     )
     assert got.keys() == alone.keys() and got
     for m, f in alone.items():
