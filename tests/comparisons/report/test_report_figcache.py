@@ -32,6 +32,18 @@ def _mesh_figure():
     return fig
 
 
+def _printed_with_hash_seeds(script: str, seeds) -> set[str]:
+    """What ``script`` prints in a fresh process under each hash seed."""
+    out = set()
+    for seed in seeds:
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": os.getcwd()}
+        run = subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+        )
+        out.add(run.stdout.strip())
+    return out
+
+
 def test_the_same_figure_built_twice_has_one_key_a_changed_one_another() -> None:
     with P.figure_style():
         a, b, c = _decay(), _decay(), _decay(0.2)
@@ -53,13 +65,7 @@ def test_keys_agree_between_processes_with_other_hash_seeds(tmp_path) -> None:
             print(figure_key(fig))
         """
     )
-    keys = set()
-    for seed in ("1", "2"):
-        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": os.getcwd()}
-        out = subprocess.run(
-            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
-        )
-        keys.add(out.stdout.strip())
+    keys = _printed_with_hash_seeds(script, ("1", "2"))
     with P.figure_style():
         keys.add(FC.figure_key(_decay()))
     assert len(keys) == 1
@@ -216,13 +222,7 @@ def test_a_recipe_key_agrees_between_processes_with_other_hash_seeds() -> None:
             print(recipe_key(Recipe(P.energy_figure, s, title="t", extra={"b", "a", "c"})))
         """
     )
-    keys = set()
-    for seed in ("1", "2"):
-        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": os.getcwd()}
-        out = subprocess.run(
-            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
-        )
-        keys.add(out.stdout.strip())
+    keys = _printed_with_hash_seeds(script, ("1", "2"))
     assert len(keys) == 1 and len(keys.pop()) == 64
 
 
