@@ -79,9 +79,10 @@ REGRESSION_SET: tuple[Case, ...] = (
         ("fast",),
         overrides={"lattice": {"spacing": 2.0, "boundary_distance": 2.0}},
     ),
-    # the Argyris comparisons take about a minute each when not cached
-    Case("fig5-static-sni", "fig5-static-sni"),
-    Case("fig8-sni", "fig8-sni"),
+    # the Argyris comparisons take about a minute each when not cached (subset "argyris":
+    # `centroid-fe check --update --measure --subset argyris` re-measures only them)
+    Case("fig5-static-sni", "fig5-static-sni", ("argyris",)),
+    Case("fig8-sni", "fig8-sni", ("argyris",)),
 )
 
 
