@@ -104,19 +104,23 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
     deltas = [1e-4, 1e-6, 1e-8] if tiny else [10.0**-k for k in range(4, 12)]
     key = model_key(model, kind="critical-study", steps=steps, fine_tol=fine_tol, deltas=deltas)
     path = ctx.cache_dir / "fracture" / f"{key}.json"
+
+    def from_doc(d: dict):
+        fits = [None if f is None else GrowthFit(**f) for f in (d["fit"], d["fit_split"])]
+        arr = {k: np.array(d["study"][k], dtype=float) for k in STUDY_ARRAYS}
+        study = PlateauStudy(
+            d["study"]["critical"],
+            **arr,
+            t_stop=d["study"]["t_stop"],
+            fit=fits[0],
+            fit_split=fits[1],
+        )
+        return _search(d["search"]), _search(d["fine"]), study
+
     d = _read(ctx, path)
     if d is not None:
         try:
-            fits = [None if f is None else GrowthFit(**f) for f in (d["fit"], d["fit_split"])]
-            arr = {k: np.array(d["study"][k], dtype=float) for k in STUDY_ARRAYS}
-            study = PlateauStudy(
-                d["study"]["critical"],
-                **arr,
-                t_stop=d["study"]["t_stop"],
-                fit=fits[0],
-                fit_split=fits[1],
-            )
-            return _search(d["search"]), _search(d["fine"]), study
+            return from_doc(d)
         except (KeyError, TypeError, ValueError) as e:  # stale or corrupt: recompute
             ctx.status(f"ignoring cache entry {path.name}: {e}")
     ctx.status("fig16-notch: critical threshold by bisection")
@@ -149,7 +153,9 @@ def critical_study(ctx: ReportContext, model: Any, steps: int):
         "fit_split": None if study.fit_split is None else dataclasses.asdict(study.fit_split),
     }
     _write(ctx, path, doc)
-    return search, fine, study
+    # what a later build reads back, so that both draw from the same values and types (a
+    # figure recipe keyed on the fresh ones would miss once on the first warm build)
+    return from_doc(json.loads(json.dumps(doc)))
 
 
 def digits(c: Any) -> list[str]:
