@@ -21,6 +21,7 @@ import logging
 import os
 import signal
 import threading
+import uuid
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -171,10 +172,14 @@ def run_batches(
     from distributed import as_completed
 
     futures = {}
+    # a key of this call's own: a task of an interrupted run is still being cancelled on the
+    # scheduler when a resumed run submits the same points, and a resubmitted key of a
+    # cancelled task can come back cancelled (seen under load: finished points turned errors)
+    run = uuid.uuid4().hex[:8]
     try:
         for batch in batches:
             key = (
-                "centroid-fe-sweep-"
+                f"centroid-fe-sweep-{run}-"
                 + hashlib.sha256("".join(p[0] for p in batch).encode()).hexdigest()[:20]
             )
             f = client.submit(run_points, verb, batch, cache_root, key=key, pure=False, retries=0)

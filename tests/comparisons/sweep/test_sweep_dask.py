@@ -120,6 +120,35 @@ def test_batches_give_the_same_table(tmp_path, client):
     ).read_bytes()
 
 
+def test_a_resumed_run_never_resubmits_a_key_of_the_run_it_resumes():
+    """A task of an interrupted run may still be being cancelled when the resumed run
+    submits the same points; a key submitted again then can come back cancelled. Every
+    call of run_batches therefore keys its tasks afresh."""
+    from comparisons.sweep._execute import run_batches
+
+    class Recording:
+        def __init__(self):
+            self.keys = []
+
+        def submit(self, *args, key, **kw):
+            self.keys.append(key)
+            raise _Stop
+
+    batches = [[("p1",), ("p2",)], [("p3",)]]
+    seen = []
+    for _ in range(2):
+        c = Recording()
+        with pytest.raises(_Stop):
+            run_batches(c, "run", batches, None, lambda r: None)
+        seen.append(c.keys)
+    assert seen[0] and seen[0][0] != seen[1][0]
+    assert seen[0][0].startswith("centroid-fe-sweep-")
+
+
+class _Stop(Exception):
+    pass
+
+
 def test_interrupted_sweep_resumes_and_reruns_only_errors(tmp_path, client):
     path = write_sweep(tmp_path, GRID)
     out = tmp_path / "out"
