@@ -32,6 +32,8 @@ from ._fe import (
     solve_model,
 )
 from ._griffith import (
+    NOTCHED_MAX_STEPS,
+    NOTCHED_TOL,
     GriffithError,
     GriffithTable,
     bond_count,
@@ -133,6 +135,8 @@ __all__ = [
     "griffith_table",
     "griffith_for_model",
     "notched_twin",
+    "NOTCHED_TOL",
+    "NOTCHED_MAX_STEPS",
     "NODES",
     "ROUNDOFF",
     "turning_angles",

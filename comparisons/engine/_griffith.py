@@ -55,6 +55,8 @@ __all__ = [
     "griffith_table",
     "griffith_for_model",
     "notched_twin",
+    "NOTCHED_TOL",
+    "NOTCHED_MAX_STEPS",
 ]
 
 
@@ -261,6 +263,10 @@ def griffith_table(
     )
 
 
+#: How the notched twin is stepped to equilibrium (:func:`griffith_for_model`'s defaults).
+NOTCHED_TOL, NOTCHED_MAX_STEPS = 1e-10, 100_000
+
+
 def notched_twin(model: Any) -> Any:
     """``model`` with its defects kept and a threshold no bond reaches (``1e100``)."""
     return dataclasses.replace(model, fracture=dataclasses.replace(model.fracture, threshold=1e100))
@@ -272,8 +278,8 @@ def griffith_for_model(
     *,
     alpha: float = 1.0,
     range: int = 1,
-    tol: float = 1e-10,
-    max_steps: int = 100_000,
+    tol: float = NOTCHED_TOL,
+    max_steps: int = NOTCHED_MAX_STEPS,
     notched: Any = None,
 ) -> GriffithTable:
     """Griffith table of a cracked uniaxial run, its unbroken twin solved directly.

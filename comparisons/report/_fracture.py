@@ -384,21 +384,20 @@ def _search_rows(ctx: ReportContext, scene: Any) -> list[list[Any]]:
 
 @register_section(160, "Fig 16/17: notched uniaxial pull, stable crack, Griffith estimates")
 def fig16_17(ctx: ReportContext) -> Section:
-    from ..engine import griffith_for_model, notched_twin
+    from ..engine import NOTCHED_MAX_STEPS, NOTCHED_TOL, griffith_for_model, notched_twin
 
     scene = ctx.scene("fig16-notch")
     rec = ctx.run(scene, record=("energy", "broken", "trajectory"))
     h = _history(scene, rec)
-    tol, most = 1e-10, 100_000  # the notched twin stepped to equilibrium, cached
-    twin = ctx.run(
+    twin = ctx.run(  # the notched twin, stepped as griffith_for_model would, but cached
         scene,
         model=notched_twin(scene.model),
         until_equilibrium=True,
-        tol=tol,
-        max_steps=most,
+        tol=NOTCHED_TOL,
+        max_steps=NOTCHED_MAX_STEPS,
         record=("final",),
     )
-    g = griffith_for_model(scene.model, rec, tol=tol, max_steps=most, notched=twin)
+    g = griffith_for_model(scene.model, rec, notched=twin)
     t_stop = max(int(gr.motion.end_time) for gr in scene.model.leaders)
     last = h.growth_stopped()
     rule = notch_rule(h.split_step, last, rec.t, g.balance_notched, g.l)

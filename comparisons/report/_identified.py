@@ -242,9 +242,7 @@ def _fit_all(ctx: ReportContext) -> dict[str, dict[str, Fit]]:
         if ctx.prefetch is not None:
             ctx.prefetch.done(_job(ctx, scene, models))
     order = ("homogenized", "cauchy", "second_gradient")  # as the tables list them
-    return {
-        scene: {m: per[m] for m in sorted(per, key=order.index)} for scene, per in done.items()
-    }
+    return {scene: {m: per[m] for m in sorted(per, key=order.index)} for scene, per in done.items()}
 
 
 @register_section(85, "Identified continua: which continuum is each lattice, claims re-judged")

@@ -136,6 +136,16 @@ def section(tiny_ctx):
         return _build(ctx, TITLE)
 
 
+def test_a_warm_build_keys_every_identified_figure_as_the_cold_one_did(
+    section, tiny_ctx, same_recipe_keys
+) -> None:
+    tmp, ctx = tiny_ctx
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(F, "RESULTS_ROOT", tmp / "no-results")
+        warm = _build(ReportContext(ctx.config), TITLE)  # a new context: from the caches only
+    assert same_recipe_keys({TITLE: section}, {TITLE: warm}) >= 3
+
+
 def test_fig8_error_maps_are_the_tables_errors(section, tiny_ctx) -> None:
     """The Fig 8 section (same context: its comparisons are already made) maps every pair."""
     sec = _build(tiny_ctx[1], "Fig 8")
@@ -299,4 +309,3 @@ def test_gradient_text_for_an_interior_and_a_boundary_optimum() -> None:
         and "the Cauchy limit (0.04 at l = 0.01 a, 0.1 at l = 1 a)" in text
     )
     assert "no real l matches; prediction agrees" in text
-

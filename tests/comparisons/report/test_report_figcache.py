@@ -62,12 +62,15 @@ def test_keys_agree_between_processes_with_other_hash_seeds(tmp_path) -> None:
         with P.figure_style():
             t = np.arange(50, dtype=float)
             fig = P.energy_figure([P.Series("decay", t, np.exp(-0.1 * t))])
+            fig.tags = {f"tag {k}" for k in range(20)}  # a set's order follows the hash seed
             print(figure_key(fig))
         """
     )
     keys = _printed_with_hash_seeds(script, ("1", "2"))
     with P.figure_style():
-        keys.add(FC.figure_key(_decay()))
+        fig = _decay()
+        fig.tags = {f"tag {k}" for k in range(20)}
+        keys.add(FC.figure_key(fig))
     assert len(keys) == 1
 
 
@@ -186,6 +189,15 @@ def _series(rate: float = 0.1) -> list:
     return [P.Series("decay", t, np.exp(-rate * t))]
 
 
+def test_reading_the_rc_parameters_does_not_import_pyplot() -> None:
+    """Reading ``backend`` resolves it, which imports pyplot (most of a second)."""
+    script = (
+        "import sys\nfrom comparisons.report._figcache import rc_in_force\n"
+        "rc_in_force()\nprint('matplotlib.pyplot' in sys.modules)"
+    )
+    assert _printed_with_hash_seeds(script, ("0",)) == {"False"}
+
+
 def test_a_stored_recipe_is_never_built_and_keeps_its_size(tmp_path) -> None:
     with P.figure_style():
         first = FC.Recipe(P.energy_figure, _series(), title="t")
@@ -219,7 +231,7 @@ def test_a_recipe_key_agrees_between_processes_with_other_hash_seeds() -> None:
         with P.figure_style():
             t = np.arange(50, dtype=float)
             s = [P.Series("decay", t, np.exp(-0.1 * t))]
-            print(recipe_key(Recipe(P.energy_figure, s, title="t", extra={"b", "a", "c"})))
+            print(recipe_key(Recipe(P.energy_figure, s, extra={f"t{k}" for k in range(20)})))
         """
     )
     keys = _printed_with_hash_seeds(script, ("1", "2"))

@@ -22,9 +22,12 @@ GROUPS = (
 
 
 @pytest.fixture(scope="module")
-def sections(tmp_path_factory):
-    cfg = ReportConfig(tiny=True, cache_dir=tmp_path_factory.mktemp("cache"), progress=False)
-    ctx = ReportContext(cfg)
+def config(tmp_path_factory):
+    return ReportConfig(tiny=True, cache_dir=tmp_path_factory.mktemp("cache"), progress=False)
+
+
+def _build_groups(config):
+    ctx = ReportContext(config)
     out = {}
     with figure_style():
         for _, title, build in registered_sections():
@@ -32,6 +35,17 @@ def sections(tmp_path_factory):
             if key in GROUPS:
                 out[key] = build(ctx)
     return out
+
+
+@pytest.fixture(scope="module")
+def sections(config):
+    return _build_groups(config)
+
+
+def test_a_warm_build_keys_every_deformation_figure_as_the_cold_one_did(
+    sections, config, same_recipe_keys
+):
+    assert same_recipe_keys(sections, _build_groups(config)) >= 14
 
 
 def _lattice_axes(fig) -> list:

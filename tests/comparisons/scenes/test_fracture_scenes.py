@@ -197,13 +197,15 @@ def test_fig18_threshold_is_just_below_the_critical_one(runs):
 def test_griffith_takes_the_notched_twin_run_it_is_given(runs) -> None:
     """A caller's cached run of :func:`notched_twin` gives the table of stepping it here,
     and that run is the one used."""
-    from comparisons.engine import notched_twin
+    from comparisons.engine import NOTCHED_MAX_STEPS, NOTCHED_TOL, notched_twin
 
     scene, res = runs["fig16-notch"]
     twin = notched_twin(scene.model)
     assert twin.fracture.threshold == 1e100
     assert twin.fracture.defects == scene.model.fracture.defects
-    run = discrete.simulate(twin, until_equilibrium=True, tol=1e-10, max_steps=100_000)
+    run = discrete.simulate(
+        twin, until_equilibrium=True, tol=NOTCHED_TOL, max_steps=NOTCHED_MAX_STEPS
+    )
     here = griffith_for_model(scene.model, res)
     given = griffith_for_model(scene.model, res, notched=run)
     assert given.energy_notched == here.energy_notched
