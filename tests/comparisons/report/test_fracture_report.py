@@ -22,24 +22,18 @@ def config(tmp_path_factory):
     return ReportConfig(tiny=True, cache_dir=tmp_path_factory.mktemp("cache"), progress=False)
 
 
-def _build_fracture(config):
-    ctx = ReportContext(config)
-    out = {}
-    for _, title, build in registered_sections():
-        if title.startswith(FRACTURE_TITLES):
-            out[title.split(":")[0]] = build(ctx)
-    return out
+FRACTURE = tuple(t.rstrip(":") for t in FRACTURE_TITLES)
 
 
 @pytest.fixture(scope="module")
-def sections(config):
-    return _build_fracture(config)
+def sections(config, build_sections):
+    return build_sections(config, FRACTURE)
 
 
 def test_a_warm_build_keys_every_fracture_figure_as_the_cold_one_did(
-    sections, config, same_recipe_keys
+    sections, config, build_sections, same_recipe_keys
 ):
-    assert same_recipe_keys(sections, _build_fracture(config)) >= 11
+    assert same_recipe_keys(sections, build_sections(config, FRACTURE)) >= 11
 
 
 #: The verdicts as measured, and what decides the two that fail: fig14's crack

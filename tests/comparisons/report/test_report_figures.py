@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from comparisons.engine import turning_angles
-from comparisons.figures import DEFECT_GID, LEADER_GID, defect_label, figure_style
-from comparisons.report import ReportConfig, ReportContext, registered_sections
+from comparisons.figures import DEFECT_GID, LEADER_GID, defect_label
+from comparisons.report import ReportConfig
 
 GROUPS = (
     "Fig 4 (a)",
@@ -26,26 +26,15 @@ def config(tmp_path_factory):
     return ReportConfig(tiny=True, cache_dir=tmp_path_factory.mktemp("cache"), progress=False)
 
 
-def _build_groups(config):
-    ctx = ReportContext(config)
-    out = {}
-    with figure_style():
-        for _, title, build in registered_sections():
-            key = title.split(":")[0]
-            if key in GROUPS:
-                out[key] = build(ctx)
-    return out
-
-
 @pytest.fixture(scope="module")
-def sections(config):
-    return _build_groups(config)
+def sections(config, build_sections):
+    return build_sections(config, GROUPS, styled=True)
 
 
 def test_a_warm_build_keys_every_deformation_figure_as_the_cold_one_did(
-    sections, config, same_recipe_keys
+    sections, config, build_sections, same_recipe_keys
 ):
-    assert same_recipe_keys(sections, _build_groups(config)) >= 14
+    assert same_recipe_keys(sections, build_sections(config, GROUPS, styled=True)) >= 14
 
 
 def _lattice_axes(fig) -> list:
